@@ -6,6 +6,7 @@
  * on, is rejected; a file cut short keeps what was read, with a warning.
  */
 import { guessFileKind, showBytes } from './sniff.ts';
+import { FAST_BYTES, resetQueues, SCRATCH_IN, scratchEnabled } from './scratch.ts';
 import {
   acquireEvents,
   acquireStore,
@@ -17,15 +18,13 @@ import {
   EV_TEMPO,
   EV_TIME_SIGNATURE,
   type EventStore,
-  INFO_CHANNEL_SHIFT,
-  INFO_RELEASE_SHIFT,
-  INFO_VELOCITY_SHIFT,
   type NoteStore,
   releaseEvents,
   releaseStore,
 } from './store.ts';
+import { noteTable } from './table.ts';
 import { DEFAULT_USPQ, TempoSegments } from './tempo.ts';
-import { END_CUT, END_DAMAGED, END_EOT, END_LIE, END_NO_EOT, readTrack, resetQueues, TimeContext, TrackOutcome } from './track.ts';
+import { END_CUT, END_DAMAGED, END_EOT, END_LIE, END_NO_EOT, readTrack, TimeContext, TrackOutcome } from './track.ts';
 import {
   DEFAULT_MAX_BYTES,
   DRUM_CHANNEL,
@@ -36,7 +35,6 @@ import {
   type MidiTempo,
   type MidiTimeSignature,
   type MidiTrack,
-  type NoteTable,
   type ParseOptions,
   type ParseResult,
   type TimeDivision,
@@ -75,6 +73,11 @@ const isPrintableTag = (b: Uint8Array, p: number): boolean => {
 };
 const tagText = (b: Uint8Array, p: number): string => String.fromCharCode(b[p], b[p + 1], b[p + 2], b[p + 3]);
 
+/** How messages name a track (built only when a message needs it). */
+function trackLabel(t: number, chunkAt: number): string {
+  return `Track ${t + 1} (chunk at byte ${chunkAt})`;
+}
+
 function fmtSec(s: number): string {
   return `${(Math.round(s * 100) / 100).toFixed(2)} s`;
 }
@@ -108,12 +111,20 @@ interface Header {
   readonly smpteTicksPerSecond: number;
 }
 
-function parseChecked(bytes: Uint8Array, maxBytes: number): ParseResult {
-  const h = readHeader(bytes, maxBytes);
+function parseChecked(input: Uint8Array, maxBytes: number): ParseResult {
+  const h = readHeader(input, maxBytes);
   if ('ok' in h) return h;
+  // Decode from the scratch copy when the file fits (scratch.ts: the hot loop then reads a
+  // module constant); offsets are the same, and nothing reads past the input's length.
+  const fits = input.length <= FAST_BYTES && scratchEnabled();
+  let bytes = input;
+  if (fits) {
+    SCRATCH_IN.set(input);
+    bytes = SCRATCH_IN.subarray(0, input.length);
+  }
   // A note takes at least 6 bytes (note-on and note-off with running status): a first guess
   // that rarely needs to grow.
-  const store = acquireStore(Math.ceil((h.end - h.base) / 6));
+  const store = acquireStore(fits, Math.ceil((h.end - h.base) / 6));
   const events = acquireEvents();
   try {
     let pass = decodeAll(bytes, h, store, events, null);
@@ -225,7 +236,6 @@ interface TrackRecord {
   /** The track's notes are store indices [noteBegin, noteEnd), in note-on order. */
   readonly noteBegin: number;
   readonly noteEnd: number;
-  readonly chordDisorder: boolean;
   readonly start: number;
   readonly end: number;
   /** Notes never turned off: how many, and the first one's pitch and channel. */
@@ -305,38 +315,36 @@ function decodeAll(bytes: Uint8Array, h: Header, store: NoteStore, events: Event
     }
     const noteBegin = store.count;
     readTrack(bytes, body, chunkEnd, cutByEof, t, store, events, seg, time, out);
-    const label = `Track ${t + 1} (chunk at byte ${p})`;
-    if (out.end === END_LIE) return fail(`${label}: ${out.problem}; a length in the file is wrong (byte ${out.offset}).`, out.offset);
+    if (out.end === END_LIE) return fail(`${trackLabel(t, p)}: ${out.problem}; a length in the file is wrong (byte ${out.offset}).`, out.offset);
     if (out.end === END_EOT && cutByEof) {
-      return fail(`${label} claims ${chunkLen} bytes, but the file has only ${end - body} after its header, and the track's End of Track is already at byte ${out.offset - 3}: the chunk length is wrong.`, p + 4);
+      return fail(`${trackLabel(t, p)} claims ${chunkLen} bytes, but the file has only ${end - body} after its header, and the track's End of Track is already at byte ${out.offset - 3}: the chunk length is wrong.`, p + 4);
     }
     if (out.end === END_EOT && out.offset < chunkEnd) {
       if (chunkEnd - out.offset >= 4 && isTag(bytes, out.offset, 'MTrk')) {
-        return fail(`${label} claims ${chunkLen} bytes, but it ends at byte ${out.offset} where the next track begins: the chunk length is wrong.`, p + 4);
+        return fail(`${trackLabel(t, p)} claims ${chunkLen} bytes, but it ends at byte ${out.offset} where the next track begins: the chunk length is wrong.`, p + 4);
       }
-      warnings.add(`${label}: ignored ${chunkEnd - out.offset} bytes after its End of Track (byte ${out.offset}).`);
+      warnings.add(`${trackLabel(t, p)}: ignored ${chunkEnd - out.offset} bytes after its End of Track (byte ${out.offset}).`);
     }
     if (out.end === END_CUT || (out.end === END_NO_EOT && cutByEof)) {
       warnings.add(`The file ends at byte ${end}, ${body + chunkLen - end} bytes before the end of track ${t + 1} (chunk at byte ${p}): it looks cut short; kept what could be read.`);
       cut = true;
     } else if (out.end === END_NO_EOT) {
-      warnings.add(`${label} has no End of Track event; read to the end of its chunk (byte ${chunkEnd}).`);
+      warnings.add(`${trackLabel(t, p)} has no End of Track event; read to the end of its chunk (byte ${chunkEnd}).`);
     }
     if (out.end === END_DAMAGED) {
-      warnings.add(`${label} is damaged at byte ${out.offset} (${out.problem}); kept the track up to there.`);
+      warnings.add(`${trackLabel(t, p)} is damaged at byte ${out.offset} (${out.problem}); kept the track up to there.`);
     }
     if (out.runningAfterMeta >= 0) {
-      warnings.add(`${label} continues running status after a meta or sysex event (byte ${out.runningAfterMeta}), which the standard does not allow; read it as meant.`);
+      warnings.add(`${trackLabel(t, p)} continues running status after a meta or sysex event (byte ${out.runningAfterMeta}), which the standard does not allow; read it as meant.`);
     }
-    if (out.badTempos > 0) warnings.add(`${label}: ignored ${out.badTempos} tempo event(s) with no usable value (0 microseconds per quarter note, or too short).`);
-    if (out.strayOffs > 0) warnings.add(`${label}: ignored ${out.strayOffs} note-off(s) for notes that were not sounding.`);
+    if (out.badTempos > 0) warnings.add(`${trackLabel(t, p)}: ignored ${out.badTempos} tempo event(s) with no usable value (0 microseconds per quarter note, or too short).`);
+    if (out.strayOffs > 0) warnings.add(`${trackLabel(t, p)}: ignored ${out.strayOffs} note-off(s) for notes that were not sounding.`);
     if (out.endTick > time.safeFrom && !perTrack) time.safeFrom = out.endTick;
     tracks.push({
       name: out.name,
       channelMask: out.channelMask,
       noteBegin,
       noteEnd: store.count,
-      chordDisorder: out.chordDisorder,
       start: perTrack ? time.offset : 0,
       end: out.endSec,
       unclosed: out.unclosed,
@@ -411,8 +419,10 @@ function assemble(h: Header, pass: Pass, store: NoteStore): MidiFile {
   sortByTime(keySignatures);
   sortByTime(tempos);
 
-  const [notes, lastNoteEnd] = noteTable(store, tracks);
-  let duration = lastNoteEnd;
+  const notes = noteTable(store, tracks);
+  // Every note ends at or before its track's end (a note-off is an event of the track, and
+  // notes left open end with it), so the latest track end is also the latest note end.
+  let duration = 0;
 
   const outTracks: MidiTrack[] = [];
   for (let t = 0; t < tracks.length; t++) {
@@ -457,207 +467,5 @@ function sortByTime(list: { time: number }[]): void {
       list.sort((a, b) => a.time - b.time);
       return;
     }
-  }
-}
-
-/** Bytes per note in a NoteTable's buffer: start, end (8 each), track (2), pitch, velocity, release, channel. */
-const NOTE_BYTES = 22;
-
-/**
- * Sorts the store's notes into a NoteTable, in linear time for what files hold. Within a
- * track starts never decrease (they were converted in tick order), so each track is one
- * sorted run except for notes struck on one tick (chords) out of pitch order, which the
- * reader flags and which are fixed in place. With one or two tracks holding notes (piano
- * files), one pass then writes the table (copying, or merging two runs); with more, a
- * permutation is merged pairwise (log₂ tracks passes) and then gathered.
- */
-/** The table, and the latest note end (the loops that write the table see every end). */
-function noteTable(store: NoteStore, tracks: readonly TrackRecord[]): [NoteTable, number] {
-  const n = store.count;
-  let maxEnd = 0;
-  const start = store.start;
-  const end = store.end;
-  const info = store.info;
-
-  const buf = new ArrayBuffer(NOTE_BYTES * n);
-  const table: NoteTable = {
-    count: n,
-    start: new Float64Array(buf, 0, n),
-    end: new Float64Array(buf, 8 * n, n),
-    track: new Uint16Array(buf, 16 * n, n),
-    pitch: new Uint8Array(buf, 18 * n, n),
-    velocity: new Uint8Array(buf, 19 * n, n),
-    releaseVelocity: new Uint8Array(buf, 20 * n, n),
-    channel: new Uint8Array(buf, 21 * n, n),
-  };
-  const oStart = table.start;
-  const oEnd = table.end;
-  const oTrack = table.track;
-  const oPitch = table.pitch;
-  const oVel = table.velocity;
-  const oRel = table.releaseVelocity;
-  const oChan = table.channel;
-
-  const runs: number[] = [];
-  for (let t = 0; t < tracks.length; t++) {
-    const r = tracks[t];
-    if (r.noteEnd === r.noteBegin) continue;
-    runs.push(t);
-    if (!r.chordDisorder) continue;
-    // Chords out of pitch order: reorder each same-start group in place. Its notes share
-    // the start, so only end and info move; no queue refers to the slots any more.
-    let g = r.noteBegin;
-    while (g < r.noteEnd) {
-      const s = start[g];
-      let e = g + 1;
-      while (e < r.noteEnd && start[e] === s) e++;
-      if (e - g > 1) sortChord(end, info, g, e);
-      g = e;
-    }
-  }
-
-  if (runs.length === 1) {
-    const t = runs[0];
-    const lo = tracks[t].noteBegin;
-    for (let o = 0; o < n; o++) {
-      const i = lo + o;
-      const f = info[i];
-      const e = end[i];
-      if (e > maxEnd) maxEnd = e;
-      oStart[o] = start[i];
-      oEnd[o] = e;
-      oTrack[o] = t;
-      oPitch[o] = f & 0x7f;
-      oVel[o] = (f >> INFO_VELOCITY_SHIFT) & 0x7f;
-      oRel[o] = (f >> INFO_RELEASE_SHIFT) & 0x7f;
-      oChan[o] = (f >> INFO_CHANNEL_SHIFT) & 0x0f;
-    }
-    return [table, maxEnd];
-  }
-  if (runs.length === 2) {
-    // Two tracks (a piano's two hands): one merging pass writes the table.
-    const ta = runs[0];
-    const tb = runs[1];
-    let a = tracks[ta].noteBegin;
-    const aEnd = tracks[ta].noteEnd;
-    let b = tracks[tb].noteBegin;
-    const bEnd = tracks[tb].noteEnd;
-    // Heads' (start, pitch) kept in registers; an exhausted run's start is +∞.
-    let sa = start[a];
-    let pa = info[a] & 0x7f;
-    let sb = start[b];
-    let pb = info[b] & 0x7f;
-    for (let o = 0; o < n; o++) {
-      let i: number;
-      // Smaller (start, pitch) first; ties go to the lower track.
-      if (sa < sb || (sa === sb && pa <= pb)) {
-        i = a++;
-        oStart[o] = sa;
-        oTrack[o] = ta;
-        if (a < aEnd) { sa = start[a]; pa = info[a] & 0x7f; } else sa = Infinity;
-      } else {
-        i = b++;
-        oStart[o] = sb;
-        oTrack[o] = tb;
-        if (b < bEnd) { sb = start[b]; pb = info[b] & 0x7f; } else sb = Infinity;
-      }
-      const f = info[i];
-      const e = end[i];
-      if (e > maxEnd) maxEnd = e;
-      oEnd[o] = e;
-      oPitch[o] = f & 0x7f;
-      oVel[o] = (f >> INFO_VELOCITY_SHIFT) & 0x7f;
-      oRel[o] = (f >> INFO_RELEASE_SHIFT) & 0x7f;
-      oChan[o] = (f >> INFO_CHANNEL_SHIFT) & 0x0f;
-    }
-    return [table, maxEnd];
-  }
-
-  // More tracks: sort a permutation (allocated only here; piano files never need it).
-  let perm = new Uint32Array(n);
-  for (let i = 0; i < n; i++) perm[i] = i;
-  const trackOf = new Uint16Array(n);
-  for (const t of runs) trackOf.fill(t, tracks[t].noteBegin, tracks[t].noteEnd);
-
-  // Bottom-up merge of the track runs; on equal (start, pitch) the left run, which holds
-  // the lower tracks, goes first.
-  let bounds: number[] = [];
-  for (const t of runs) bounds.push(tracks[t].noteBegin);
-  bounds.push(n);
-  if (bounds.length > 2) {
-    let tmp = new Uint32Array(n);
-    while (bounds.length > 2) {
-      const nb: number[] = [];
-      for (let b = 0; b + 1 < bounds.length; b += 2) {
-        const lo = bounds[b];
-        const mid = bounds[b + 1];
-        const hi = b + 2 < bounds.length ? bounds[b + 2] : mid;
-        nb.push(lo);
-        let i = lo;
-        let j = mid;
-        let o = lo;
-        while (i < mid && j < hi) {
-          const a = perm[i];
-          const c = perm[j];
-          if (start[c] < start[a] || (start[c] === start[a] && (info[c] & 0x7f) < (info[a] & 0x7f))) { tmp[o++] = c; j++; }
-          else { tmp[o++] = a; i++; }
-        }
-        while (i < mid) tmp[o++] = perm[i++];
-        while (j < hi) tmp[o++] = perm[j++];
-      }
-      nb.push(n);
-      const sw = perm; perm = tmp; tmp = sw;
-      bounds = nb;
-    }
-  }
-
-  for (let o = 0; o < n; o++) {
-    const i = perm[o];
-    const f = info[i];
-    const e = end[i];
-    if (e > maxEnd) maxEnd = e;
-    oStart[o] = start[i];
-    oEnd[o] = e;
-    oTrack[o] = trackOf[i];
-    oPitch[o] = f & 0x7f;
-    oVel[o] = (f >> INFO_VELOCITY_SHIFT) & 0x7f;
-    oRel[o] = (f >> INFO_RELEASE_SHIFT) & 0x7f;
-    oChan[o] = (f >> INFO_CHANNEL_SHIFT) & 0x0f;
-  }
-  return [table, maxEnd];
-}
-
-/** Sort key of a note among notes with the same start: pitch, then channel. */
-function chordKey(f: number): number {
-  return ((f & 0x7f) << 4) | ((f >> INFO_CHANNEL_SHIFT) & 0x0f);
-}
-
-const SMALL_CHORD = 16;
-/** Larger than any chord, so (key, index) fits one float64 exactly (keys < 2^11). */
-const INDEX_SPAN = 2 ** 32;
-
-/** Orders the notes in slots [lo, hi) (one start) by chordKey, stably, moving end and info; never n². */
-function sortChord(end: Float64Array, info: Int32Array, lo: number, hi: number): void {
-  if (hi - lo <= SMALL_CHORD) {
-    for (let i = lo + 1; i < hi; i++) {
-      const f = info[i];
-      const e = end[i];
-      const k = chordKey(f);
-      let j = i - 1;
-      while (j >= lo && chordKey(info[j]) > k) { info[j + 1] = info[j]; end[j + 1] = end[j]; j--; }
-      info[j + 1] = f;
-      end[j + 1] = e;
-    }
-    return;
-  }
-  const keys = new Float64Array(hi - lo);
-  for (let i = lo; i < hi; i++) keys[i - lo] = chordKey(info[i]) * INDEX_SPAN + (i - lo);
-  keys.sort();
-  const fs = info.slice(lo, hi);
-  const es = end.slice(lo, hi);
-  for (let i = 0; i < keys.length; i++) {
-    const from = keys[i] % INDEX_SPAN;
-    info[lo + i] = fs[from];
-    end[lo + i] = es[from];
   }
 }

@@ -1,8 +1,11 @@
 /**
- * Struct-of-arrays storage the track reader fills while it decodes: one slot per note in
- * note-on order, one per other event. Typed arrays grow by doubling, so reading is linear
- * and allocates O(log n) times, never once per event (issue 4 item 3).
+ * Scratch storage the track reader fills while it decodes: one slot per note in note-on
+ * order, one per other event. It is kept between parses (scratch.ts for files up to
+ * FAST_BYTES) and grown by doubling, so reading is linear and allocates O(log n) times at
+ * most, never once per event (issue 4 item 3). The NoteTable a parse returns is a fresh
+ * buffer copied out of it (table.ts).
  */
+import { SCRATCH_NODES, SCRATCH_TIMES } from './scratch.ts';
 
 /**
  * Per note, packed in one Int32 so a note-on costs few stores: pitch in bits 0–6, velocity
@@ -12,63 +15,95 @@ export const INFO_VELOCITY_SHIFT = 7;
 export const INFO_CHANNEL_SHIFT = 14;
 export const INFO_RELEASE_SHIFT = 18;
 
+/**
+ * Notes as two interleaved columns, so one note's fields share a cache line and the
+ * decoder's hot loop holds two array bases instead of four:
+ * `times[2i]` start and `times[2i+1]` end (seconds, converted while decoding);
+ * `nodes[2i]` the packed info and `nodes[2i+1]` the FIFO link to the next open note of the
+ * same (channel, pitch), valid only while a later one is queued.
+ */
 export class NoteStore {
-  /** Seconds (converted while decoding). */
-  start: Float64Array;
-  end: Float64Array;
-  info: Int32Array;
-  /** FIFO link to the next open note of the same (channel, pitch); valid only while a later one is queued. */
-  next: Int32Array;
+  times: Float64Array;
+  nodes: Int32Array;
   count = 0;
+  /**
+   * The arrays are the module scratch (scratch.ts), so the hot loops may use their
+   * constant aliases instead of these fields.
+   */
+  fast: boolean;
 
-  /** `capacity` is a first guess; the store doubles when it is passed. */
-  constructor(capacity: number) {
-    const c = Math.max(16, capacity | 0);
-    this.start = new Float64Array(c);
-    this.end = new Float64Array(c);
-    this.info = new Int32Array(c);
-    this.next = new Int32Array(c);
+  constructor(times: Float64Array, nodes: Int32Array, fast: boolean) {
+    this.times = times;
+    this.nodes = nodes;
+    this.fast = fast;
   }
 
   get capacity(): number {
-    return this.start.length;
+    return this.nodes.length >> 1;
   }
 
-  /** Doubles the capacity, keeping the notes stored so far. */
-  grow(): void {
-    const c = this.start.length * 2;
-    const a = new Float64Array(c); a.set(this.start); this.start = a;
-    const b = new Float64Array(c); b.set(this.end); this.end = b;
-    const i = new Int32Array(c); i.set(this.info); this.info = i;
-    const n = new Int32Array(c); n.set(this.next); this.next = n;
+  /**
+   * At least doubles the capacity (to `min` notes if that is more), keeping the notes
+   * stored so far. A store on the scratch arrays moves to arrays of its own.
+   */
+  grow(min = 0): void {
+    const c = Math.max(2 * this.capacity, min);
+    const t = new Float64Array(2 * c);
+    t.set(this.times.subarray(0, 2 * this.count));
+    this.times = t;
+    const n = new Int32Array(2 * c);
+    n.set(this.nodes.subarray(0, 2 * this.count));
+    this.nodes = n;
+    this.fast = false;
   }
 }
 
+/** The store on the scratch arrays, for every file of at most FAST_BYTES. */
+const FAST_STORE = new NoteStore(SCRATCH_TIMES, SCRATCH_NODES, true);
+
 /**
- * One store is kept between parses (parsing is synchronous, so two never share it) as long
- * as it is small: allocating it costs as much as decoding a 2k-note file. Above RETAIN_NOTES
- * it is dropped after the parse, so a big file's memory is freed. No slot needs clearing:
- * each is written before it is read.
+ * A store of its own for a larger file is kept between parses while it holds at most
+ * RETAIN_NOTES notes (24 bytes each: 12 MiB), so parsing a second large file does not fault
+ * in fresh memory again; a larger one is dropped after its parse, so its memory is freed.
+ * No slot needs clearing: each is written before it is read.
  */
-const RETAIN_NOTES = 1 << 16;
+const RETAIN_NOTES = 1 << 19;
 let kept: NoteStore | null = null;
 
-export function acquireStore(capacityGuess: number): NoteStore {
-  if (kept !== null && capacityGuess <= kept.capacity) {
-    const s = kept;
-    kept = null;
-    s.count = 0;
-    return s;
+/**
+ * The store a parse decodes into: the scratch one when the file fits the scratch (`fits`,
+ * see scratch.ts), else one of its own sized by `capacityGuess`.
+ */
+export function acquireStore(fits: boolean, capacityGuess: number): NoteStore {
+  if (fits) {
+    FAST_STORE.count = 0;
+    return FAST_STORE;
   }
-  return new NoteStore(capacityGuess);
+  let s = kept;
+  kept = null;
+  if (s === null) s = new NoteStore(new Float64Array(0), new Int32Array(0), false);
+  s.count = 0;
+  // Grown before reading (nothing to copy yet) rather than doubled mid-file.
+  if (s.capacity < capacityGuess) s.grow(Math.max(64, capacityGuess));
+  return s;
 }
 
 export function releaseStore(store: NoteStore): void {
-  if (store.capacity <= RETAIN_NOTES && (kept === null || kept.capacity < store.capacity)) kept = store;
+  if (store === FAST_STORE) {
+    // A file with more notes than the scratch holds moved the store to arrays of its own.
+    if (!store.fast && store.capacity <= RETAIN_NOTES) kept = new NoteStore(store.times, store.nodes, false);
+    store.times = SCRATCH_TIMES;
+    store.nodes = SCRATCH_NODES;
+    store.fast = true;
+  } else if (store.capacity <= RETAIN_NOTES) {
+    kept = store;
+  }
 }
 
 /** Kinds of the other events, in the top bits of EventStore.data. */
-export const EV_SHIFT = 28;
+// Module-local copy for push(): an exported binding is read through a cell on every use.
+const SHIFT = 28;
+export const EV_SHIFT = SHIFT;
 export const EV_TEMPO = 1; // payload: microseconds per quarter note (24 bits)
 export const EV_PEDAL = 2; // payload: channel << 1 | down
 export const EV_PROGRAM = 3; // payload: channel << 7 | program
@@ -98,13 +133,13 @@ export class EventStore {
     this.tick[k] = tick;
     this.sec[k] = sec;
     this.track[k] = track;
-    this.data[k] = (kind << EV_SHIFT) | payload;
+    this.data[k] = (kind << SHIFT) | payload;
     this.count = k + 1;
   }
 }
 
-/** Like the note store, one small EventStore is kept between parses. */
-const RETAIN_EVENTS = 1 << 12;
+/** Like the note store, one EventStore of up to RETAIN_EVENTS events (1.5 MiB) is kept between parses. */
+const RETAIN_EVENTS = 1 << 16;
 let keptEvents: EventStore | null = null;
 
 export function acquireEvents(): EventStore {

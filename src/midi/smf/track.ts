@@ -4,9 +4,10 @@
  * (channel, pitch) (docs/smf.md "Pairing"), and every time is converted to seconds on the
  * spot through the tempo map with a forward-only pointer (docs/smf.md "Time").
  *
- * The loop is hand-inlined (no per-byte calls, no per-event objects, no array pushes)
- * because it is nearly the whole cost of parsing (issue 4 item 3: ≥ 3× midi-file).
+ * The loops are hand-inlined (no per-byte calls, no per-event objects, no array pushes)
+ * because they are nearly the whole cost of parsing (issue 4 item 3: ≥ 3× midi-file).
  */
+import { QUEUES as QUEUE_COUNT, SCRATCH_IN, SCRATCH_NODES, SCRATCH_PEDAL, SCRATCH_QUEUE, SCRATCH_TIMES, resetQueues } from './scratch.ts';
 import {
   EV_KEY_SIGNATURE,
   EV_PEDAL,
@@ -32,8 +33,6 @@ export const END_CUT = 2;
 export const END_DAMAGED = 3;
 /** A length field inside the track points past its chunk while the file goes on: reject. */
 export const END_LIE = 4;
-
-const QUEUES = 16 * 128;
 
 /** How the reader may use and extend the tempo map. */
 export class TimeContext {
@@ -62,8 +61,6 @@ export class TrackOutcome {
   name = '';
   hasName = false;
   channelMask = 0;
-  /** Notes struck at one tick came out of pitch order (the sort must order them). */
-  chordDisorder = false;
   /** Notes still sounding when the track ended: closed at its end. */
   unclosed = 0;
   unclosedFirstPitch = 0;
@@ -76,18 +73,27 @@ export class TrackOutcome {
   badTempos = 0;
 }
 
-// FIFO queues per (channel, pitch), shared by every parse (parsing is synchronous).
-// A queue is empty when its head is -1; tail is meaningful only while it is not, and
-// next[i] only while a later note is queued behind i, so a note-on writes no link.
-// Invariant between tracks: every head is -1 (notes left open are closed at the track's
-// end); resetQueues() restores it if a parse is ever interrupted.
-const HEAD = new Int32Array(QUEUES).fill(-1);
-const TAIL = new Int32Array(QUEUES);
-const PEDAL = new Uint8Array(16);
+// The scratch (scratch.ts) under module-local names: the JIT folds a module's own consts
+// into the code that reads them, while an imported binding is read through a cell each time.
+// FIFO queues per (channel, pitch): QUEUE[key] is a queue's head and QUEUE[QUEUES + key] its
+// tail, one array so a loop holds one base. A queue is empty when its head is -1; its tail
+// is meaningful only while it is not, and a note's link only while a later note is queued
+// behind it, so a note-on writes no link. Invariant between tracks: every head is -1 (notes
+// left open are closed at the track's end); resetQueues() restores it if a parse is ever
+// interrupted.
+const QUEUES = QUEUE_COUNT;
+const IN = SCRATCH_IN;
+const TIMES = SCRATCH_TIMES;
+const NODES = SCRATCH_NODES;
+const QUEUE = SCRATCH_QUEUE;
+const PEDAL = SCRATCH_PEDAL;
+const VELOCITY_SHIFT = INFO_VELOCITY_SHIFT;
+const CHANNEL_SHIFT = INFO_CHANNEL_SHIFT;
+const RELEASE_SHIFT = INFO_RELEASE_SHIFT;
+const PROGRAM = EV_PROGRAM;
+const PEDAL_EVENT = EV_PEDAL;
 
-export function resetQueues(): void {
-  HEAD.fill(-1);
-}
+export { resetQueues };
 
 const latin1 = (bytes: Uint8Array, from: number, to: number): string => {
   let s = '';
@@ -108,6 +114,239 @@ export function decodeText(bytes: Uint8Array, from: number, to: number): string 
 }
 
 /**
+ * What the fast loop and readTrack hand each other (one instance: parsing is synchronous).
+ * Fields are read into locals on entry and written back on exit, never touched per event.
+ */
+class FastState {
+  p = 0;
+  status = 0;
+  tick = 0;
+  n = 0;
+  channelMask = 0;
+}
+const FAST = new FastState();
+
+/**
+ * The hot loop (issue 4 item 3): channel events, the bulk of every file, read while
+ * p < lim. It stops, before consuming it, at the first event it does not take: a meta or
+ * sysex event, a delta of 3 or more bytes, a delta that reaches the next tempo segment, a
+ * note-off with no sounding note, an All Notes Off or mode message, a byte out of place.
+ * readTrack's general code reads that event from its first byte and calls back.
+ *
+ * Every operation here is paid per event, so the loop does only what an event needs:
+ * framing, seconds, and the FIFO queue of its key. Counting open notes and checking chord
+ * order are left to the end of the track and to the sort (table.ts fixChords), which see
+ * each note once instead of each event. The caller picks `lim` so no read passes the chunk
+ * (lim ≤ end − 4: an event here is at most 5 bytes) and no note-on passes the store's
+ * capacity. Seconds are base + (tick − tick0) · rate, the tempo segment in force, which
+ * cannot change inside the loop; readTrack computes them the same way, so a tick has one
+ * time whichever loop converts it.
+ *
+ * Two copies of one loop: fastEvents reads the scratch arrays through module constants
+ * (scratch.ts: the JIT then checks nothing but bounds), fastEventsOn reads arrays passed in,
+ * for files too large for the scratch. Keep them identical but for the first lines; the test
+ * "reads every file the same way on both paths" compares them.
+ */
+function fastEvents(
+  lim: number,
+  endTick: number,
+  tick0: number,
+  base: number,
+  rate: number,
+  f: FastState,
+  events: EventStore,
+  trackIndex: number,
+): void {
+  const BYTES = IN;
+  const T = TIMES;
+  const N = NODES;
+  const Q = QUEUE;
+  let p = f.p;
+  let status = f.status;
+  let tick = f.tick;
+  let n = f.n;
+  let channelMask = f.channelMask;
+  // Seconds as untagged doubles for the whole loop (arguments arrive boxed).
+  const tEnd = endTick + 0;
+  const t0 = tick0 + 0;
+  const s0 = base + 0;
+  const spt = rate + 0;
+  while (p < lim) {
+    // Delta time of 1 or 2 bytes (up to 16 383 ticks).
+    let q = p + 1;
+    const b = BYTES[p];
+    let t = tick + b;
+    if (b >= 0x80) {
+      const b1 = BYTES[q++];
+      if (b1 >= 0x80) break;
+      t = tick + (((b & 0x7f) << 7) | b1);
+    }
+    let st = BYTES[q];
+    if (st >= 0x80) q++;
+    else st = status; // running status (0 at a track's start: refused below)
+    const d1 = BYTES[q];
+    const d2 = BYTES[q + 1];
+    if ((((st & 0xe0) ^ 0x80) | ((d1 | d2) & 0x80)) === 0) {
+      // 0x8n or 0x9n with two data bytes.
+      if (t >= tEnd) break;
+      const sec = s0 + (t - t0) * spt;
+      const ch = st & 0x0f;
+      const key = (ch << 7) | d1;
+      if (((st >> 4) & ((d2 + 127) >> 7) & 1) !== 0) {
+        // Note-on (0x9n, velocity ≥ 1).
+        T[n << 1] = sec;
+        N[n << 1] = d1 | (d2 << VELOCITY_SHIFT) | (ch << CHANNEL_SHIFT);
+        if (Q[key] < 0) Q[key] = n;
+        else N[(Q[QUEUES + key] << 1) + 1] = n;
+        Q[QUEUES + key] = n;
+        channelMask |= 1 << ch;
+        n++;
+      } else {
+        // 0x8n, or 0x9n with velocity 0: a note-off (the latter without release velocity: 64).
+        const h = Q[key];
+        if (h < 0) break;
+        Q[key] = h === Q[QUEUES + key] ? -1 : N[(h << 1) + 1];
+        T[(h << 1) + 1] = sec;
+        N[h << 1] |= (d2 | ((st & 0x10) << 2)) << RELEASE_SHIFT;
+      }
+      p = q + 2;
+    } else if ((st & 0xe0) === 0xc0) {
+      // Program change, channel pressure: one data byte.
+      if (d1 >= 0x80) break;
+      if (st < 0xd0) {
+        if (t >= tEnd) break;
+        events.push(t, s0 + (t - t0) * spt, trackIndex, PROGRAM, ((st & 0x0f) << 7) | d1);
+      }
+      p = q + 1;
+    } else if (st >= 0xa0 && st < 0xf0) {
+      // Key pressure, control change, pitch bend: two data bytes.
+      if ((d1 | d2) >= 0x80) break;
+      if ((st & 0xf0) === 0xb0) {
+        if (d1 === 64) {
+          const ch = st & 0x0f;
+          const down = d2 >> 6;
+          if (PEDAL[ch] !== down) {
+            if (t >= tEnd) break;
+            PEDAL[ch] = down;
+            events.push(t, s0 + (t - t0) * spt, trackIndex, PEDAL_EVENT, (ch << 1) | down);
+          }
+        } else if (d1 === 120 || d1 >= 123) break;
+      }
+      p = q + 2;
+    } else {
+      break;
+    }
+    status = st;
+    tick = t;
+  }
+  f.p = p;
+  f.status = status;
+  f.tick = tick;
+  f.n = n;
+  f.channelMask = channelMask;
+}
+
+/** fastEvents on arrays passed in (see there): files larger than the scratch. */
+function fastEventsOn(
+  BYTES: Uint8Array,
+  T: Float64Array,
+  N: Int32Array,
+  lim: number,
+  endTick: number,
+  tick0: number,
+  base: number,
+  rate: number,
+  f: FastState,
+  events: EventStore,
+  trackIndex: number,
+): void {
+  const Q = QUEUE;
+  let p = f.p;
+  let status = f.status;
+  let tick = f.tick;
+  let n = f.n;
+  let channelMask = f.channelMask;
+  // Seconds as untagged doubles for the whole loop (arguments arrive boxed).
+  const tEnd = endTick + 0;
+  const t0 = tick0 + 0;
+  const s0 = base + 0;
+  const spt = rate + 0;
+  while (p < lim) {
+    // Delta time of 1 or 2 bytes (up to 16 383 ticks).
+    let q = p + 1;
+    const b = BYTES[p];
+    let t = tick + b;
+    if (b >= 0x80) {
+      const b1 = BYTES[q++];
+      if (b1 >= 0x80) break;
+      t = tick + (((b & 0x7f) << 7) | b1);
+    }
+    let st = BYTES[q];
+    if (st >= 0x80) q++;
+    else st = status; // running status (0 at a track's start: refused below)
+    const d1 = BYTES[q];
+    const d2 = BYTES[q + 1];
+    if ((((st & 0xe0) ^ 0x80) | ((d1 | d2) & 0x80)) === 0) {
+      // 0x8n or 0x9n with two data bytes.
+      if (t >= tEnd) break;
+      const sec = s0 + (t - t0) * spt;
+      const ch = st & 0x0f;
+      const key = (ch << 7) | d1;
+      if (((st >> 4) & ((d2 + 127) >> 7) & 1) !== 0) {
+        // Note-on (0x9n, velocity ≥ 1).
+        T[n << 1] = sec;
+        N[n << 1] = d1 | (d2 << VELOCITY_SHIFT) | (ch << CHANNEL_SHIFT);
+        if (Q[key] < 0) Q[key] = n;
+        else N[(Q[QUEUES + key] << 1) + 1] = n;
+        Q[QUEUES + key] = n;
+        channelMask |= 1 << ch;
+        n++;
+      } else {
+        // 0x8n, or 0x9n with velocity 0: a note-off (the latter without release velocity: 64).
+        const h = Q[key];
+        if (h < 0) break;
+        Q[key] = h === Q[QUEUES + key] ? -1 : N[(h << 1) + 1];
+        T[(h << 1) + 1] = sec;
+        N[h << 1] |= (d2 | ((st & 0x10) << 2)) << RELEASE_SHIFT;
+      }
+      p = q + 2;
+    } else if ((st & 0xe0) === 0xc0) {
+      // Program change, channel pressure: one data byte.
+      if (d1 >= 0x80) break;
+      if (st < 0xd0) {
+        if (t >= tEnd) break;
+        events.push(t, s0 + (t - t0) * spt, trackIndex, PROGRAM, ((st & 0x0f) << 7) | d1);
+      }
+      p = q + 1;
+    } else if (st >= 0xa0 && st < 0xf0) {
+      // Key pressure, control change, pitch bend: two data bytes.
+      if ((d1 | d2) >= 0x80) break;
+      if ((st & 0xf0) === 0xb0) {
+        if (d1 === 64) {
+          const ch = st & 0x0f;
+          const down = d2 >> 6;
+          if (PEDAL[ch] !== down) {
+            if (t >= tEnd) break;
+            PEDAL[ch] = down;
+            events.push(t, s0 + (t - t0) * spt, trackIndex, PEDAL_EVENT, (ch << 1) | down);
+          }
+        } else if (d1 === 120 || d1 >= 123) break;
+      }
+      p = q + 2;
+    } else {
+      break;
+    }
+    status = st;
+    tick = t;
+  }
+  f.p = p;
+  f.status = status;
+  f.tick = tick;
+  f.n = n;
+  f.channelMask = channelMask;
+}
+
+/**
  * Reads bytes [start, end) of one track chunk into `store` and `events`.
  * `cutByEof`: the chunk claimed more bytes than the file has, so `end` is the file's end and
  * an event cut at `end` means the file was cut short rather than a lying length.
@@ -124,15 +363,13 @@ export function readTrack(
   time: TimeContext,
   out: TrackOutcome,
 ): void {
-  const head = HEAD;
-  const tail = TAIL;
+  const queue = QUEUE;
   const pedal = PEDAL;
+  const fast = FAST;
   pedal.fill(0);
-  let startSec = store.start;
-  let endSec = store.end;
-  let info = store.info;
-  let next = store.next;
-  let cap = startSec.length;
+  let times = store.times;
+  let nodes = store.nodes;
+  let cap = nodes.length >> 1;
   let n = store.count;
 
   // Tempo map pointer: segment j covers ticks [t0, nextTick) at spt seconds per tick.
@@ -152,11 +389,8 @@ export function readTrack(
   let status = 0;
   let statusCancelled = false;
   let channelMask = 0;
-  let open = 0;
   let strayOffs = 0;
-  let prevOnTick = -1;
-  let prevOnKey = 0;
-  let disorder = false;
+  const fastEnd = end - 4;
 
   out.end = END_NO_EOT;
   out.offset = end;
@@ -170,44 +404,25 @@ export function readTrack(
   let damagedAt = -1;
 
   scan: while (p < end) {
-    // Fast path: note-ons and note-offs at least 8 bytes before the chunk's end (so no byte
-    // read needs a bounds check) while the store has room. Nothing in this loop calls out,
-    // so the compiler can keep the arrays' bases in registers. Anything else — other
-    // events, the chunk's last bytes, a full store, odd bytes — leaves it, and the general
-    // code below reads that one event again from its first byte.
-    fast: while (p + 8 <= end && n < cap) {
-      let q = p;
-      let b = bytes[q++];
-      let delta = b & 0x7f;
-      if (b >= 0x80) {
-        b = bytes[q++];
-        delta = (delta << 7) | (b & 0x7f);
-        if (b >= 0x80) {
-          b = bytes[q++];
-          delta = (delta << 7) | (b & 0x7f);
-          if (b >= 0x80) {
-            b = bytes[q++];
-            delta = (delta << 7) | (b & 0x7f);
-            if (b >= 0x80) break;
-          }
-        }
-      }
-      let st = bytes[q];
-      if (st >= 0x80) {
-        if ((st & 0xe0) !== 0x80) break;
-        q++;
-        statusCancelled = false; // an explicit status after a meta/sysex event restarts running status
-      } else {
-        if ((status & 0xe0) !== 0x80 || statusCancelled) break;
-        st = status;
-      }
-      const d1 = bytes[q];
-      const d2 = bytes[q + 1];
-      if ((d1 | d2) >= 0x80) break;
-      status = st;
-      p = q + 2;
-      if (delta !== 0) {
-        tick += delta;
+    if (p < fastEnd && !statusCancelled) {
+      // Every note-on takes at least 3 bytes: starting below p + 3·(room in the store), the
+      // fast loop cannot add more notes than the store holds.
+      const room = p + 3 * (cap - n);
+      fast.p = p;
+      fast.status = status;
+      fast.tick = tick;
+      fast.n = n;
+      fast.channelMask = channelMask;
+      const lim = room < fastEnd ? room : fastEnd;
+      if (store.fast && bytes.buffer === IN.buffer) fastEvents(lim, nextTick, t0, s0, spt, fast, events, trackIndex);
+      else fastEventsOn(bytes, times, nodes, lim, nextTick, t0, s0, spt, fast, events, trackIndex);
+      if (fast.p !== p) {
+        p = fast.p;
+        status = fast.status;
+        tick = fast.tick;
+        n = fast.n;
+        channelMask = fast.channelMask;
+        // Events that need no seconds (controllers, pressure) may have passed a tempo change.
         while (tick >= nextTick) {
           j++;
           t0 = seg.ticks[j];
@@ -216,34 +431,12 @@ export function readTrack(
           nextTick = j + 1 < seg.length ? seg.ticks[j + 1] : Infinity;
         }
         sec = s0 + (tick - t0) * spt;
-      }
-      const ch = st & 0x0f;
-      const key = (ch << 7) | d1;
-      if (st >= 0x90 && d2 !== 0) {
-        startSec[n] = sec;
-        info[n] = d1 | (d2 << INFO_VELOCITY_SHIFT) | (ch << INFO_CHANNEL_SHIFT);
-        if (head[key] < 0) head[key] = n; else next[tail[key]] = n;
-        tail[key] = n;
-        const ck = (d1 << 4) | ch;
-        if (tick === prevOnTick && ck < prevOnKey) disorder = true;
-        prevOnTick = tick;
-        prevOnKey = ck;
-        channelMask |= 1 << ch;
-        n++;
-        open++;
-      } else {
-        const h = head[key];
-        if (h < 0) { strayOffs++; continue fast; }
-        head[key] = h === tail[key] ? -1 : next[h];
-        endSec[h] = sec;
-        info[h] |= (st < 0x90 ? d2 : DEFAULT_RELEASE_VELOCITY) << INFO_RELEASE_SHIFT;
-        open--;
+        // Every event the fast loop took was whole.
+        wholeTick = tick;
+        wholeSec = sec;
+        if (p >= end) break;
       }
     }
-    // Every event the fast path took was whole.
-    wholeTick = tick;
-    wholeSec = sec;
-    if (p >= end) break;
 
     const eventStart = p;
     // Delta time: a variable-length quantity of at most 4 bytes (SMF 1.0).
@@ -312,31 +505,26 @@ export function readTrack(
         if (n === cap) {
           store.count = n;
           store.grow();
-          startSec = store.start; endSec = store.end; info = store.info; next = store.next;
-          cap = startSec.length;
+          times = store.times;
+          nodes = store.nodes;
+          cap = nodes.length >> 1;
         }
-        startSec[n] = sec;
-        info[n] = d1 | (d2 << INFO_VELOCITY_SHIFT) | (ch << INFO_CHANNEL_SHIFT);
+        times[n << 1] = sec;
+        nodes[n << 1] = d1 | (d2 << INFO_VELOCITY_SHIFT) | (ch << INFO_CHANNEL_SHIFT);
         const key = (ch << 7) | d1;
-        if (head[key] < 0) head[key] = n; else next[tail[key]] = n;
-        tail[key] = n;
-        // Chord order: notes on one tick should ascend by (pitch, channel); note if not.
-        const ck = (d1 << 4) | ch;
-        if (tick === prevOnTick && ck < prevOnKey) disorder = true;
-        prevOnTick = tick;
-        prevOnKey = ck;
+        if (queue[key] < 0) queue[key] = n;
+        else nodes[(queue[QUEUES + key] << 1) + 1] = n;
+        queue[QUEUES + key] = n;
         channelMask |= 1 << ch;
         n++;
-        open++;
       } else if (hi <= 0x90) {
         // 0x80 note-off, or 0x90 with velocity 0: a note-off without a release velocity (SMF 1.0).
         const key = (ch << 7) | d1;
-        const h = head[key];
+        const h = queue[key];
         if (h < 0) { strayOffs++; continue; }
-        head[key] = h === tail[key] ? -1 : next[h];
-        endSec[h] = sec;
-        info[h] |= (hi === 0x80 ? d2 : DEFAULT_RELEASE_VELOCITY) << INFO_RELEASE_SHIFT;
-        open--;
+        queue[key] = h === queue[QUEUES + key] ? -1 : nodes[(h << 1) + 1];
+        times[(h << 1) + 1] = sec;
+        nodes[h << 1] |= (hi === 0x80 ? d2 : DEFAULT_RELEASE_VELOCITY) << INFO_RELEASE_SHIFT;
       } else if (hi === 0xb0) {
         if (d1 === 64) {
           const down = d2 >= 64 ? 1 : 0;
@@ -348,17 +536,16 @@ export function readTrack(
           // All sound off, all notes off, and the mode messages that imply it (MIDI 1.0):
           // every note sounding on this channel ends here.
           for (let k = ch << 7, kEnd = k + 128; k < kEnd; k++) {
-            let h = head[k];
+            let h = queue[k];
             if (h < 0) continue;
-            const last = tail[k];
+            const last = queue[QUEUES + k];
             for (;;) {
-              endSec[h] = sec;
-              info[h] |= DEFAULT_RELEASE_VELOCITY << INFO_RELEASE_SHIFT;
-              open--;
+              times[(h << 1) + 1] = sec;
+              nodes[h << 1] |= DEFAULT_RELEASE_VELOCITY << INFO_RELEASE_SHIFT;
               if (h === last) break;
-              h = next[h];
+              h = nodes[(h << 1) + 1];
             }
-            head[k] = -1;
+            queue[k] = -1;
           }
         }
       }
@@ -404,7 +591,9 @@ export function readTrack(
             seg.push(tick, uspq, time.ppq);
             j = seg.length - 1;
             t0 = seg.ticks[j];
-            s0 = offset + seg.secs[j];
+            // The new segment starts at this tick: start it at exactly the seconds already
+            // given to this tick, so events before and after the tempo event here agree.
+            s0 = t0 === tick ? sec : offset + seg.secs[j];
             spt = seg.secPerTick[j];
             nextTick = Infinity;
           } else {
@@ -483,28 +672,33 @@ export function readTrack(
   out.endTick = whole ? tick : wholeTick;
   out.endSec = trackEndSec;
 
-  out.unclosed = open;
-  if (open > 0) {
-    // Notes never turned off end with their track (issue 4 item 1).
-    let first = n;
-    for (let k = 0; k < QUEUES; k++) {
-      let h = head[k];
+  // Notes never turned off end with their track (issue 4 item 1). Only channels this track
+  // struck a note on can have a queue left.
+  let unclosed = 0;
+  let first = n;
+  for (let c = 0; c < 16; c++) {
+    if ((channelMask & (1 << c)) === 0) continue;
+    for (let k = c << 7, kEnd = k + 128; k < kEnd; k++) {
+      let h = queue[k];
       if (h < 0) continue;
-      const last = tail[k];
+      const last = queue[QUEUES + k];
       for (;;) {
         if (h < first) first = h;
-        endSec[h] = trackEndSec;
-        info[h] |= DEFAULT_RELEASE_VELOCITY << INFO_RELEASE_SHIFT;
+        unclosed++;
+        times[(h << 1) + 1] = trackEndSec;
+        nodes[h << 1] |= DEFAULT_RELEASE_VELOCITY << INFO_RELEASE_SHIFT;
         if (h === last) break;
-        h = next[h];
+        h = nodes[(h << 1) + 1];
       }
-      head[k] = -1;
+      queue[k] = -1;
     }
-    out.unclosedFirstPitch = info[first] & 0x7f;
-    out.unclosedFirstChannel = (info[first] >> INFO_CHANNEL_SHIFT) & 0x0f;
+  }
+  out.unclosed = unclosed;
+  if (unclosed > 0) {
+    out.unclosedFirstPitch = nodes[first << 1] & 0x7f;
+    out.unclosedFirstChannel = (nodes[first << 1] >> INFO_CHANNEL_SHIFT) & 0x0f;
   }
   out.channelMask = channelMask;
-  out.chordDisorder = disorder;
   out.strayOffs = strayOffs;
   store.count = n;
 }
