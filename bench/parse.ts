@@ -1,7 +1,8 @@
 /**
  * `npm run bench` (issue 4 item 3): MIDI file parse time, ours against midi-file (and
  * @tonejs/midi), measured in the same process on the same bytes: seeded two-hand pieces of
- * 2k, 20k and 200k notes written by our writer (tests/fixtures/midi/generate.ts).
+ * 2k, 20k and 200k notes written by our writer (tests/fixtures/midi/generate.ts). The race
+ * itself (warm-up, ≥ 50 ms batches, ABBA order, medians) is in bench/parse-measure.ts.
  *
  * What each side does:
  * - midi-file: bytes → one object per event (delta ticks; no note pairing, no seconds).
@@ -10,149 +11,54 @@
  * - @tonejs/midi: bytes → paired notes in seconds (quadratic pairing: up to 20k only).
  * So midi-file does less work than we do; every ratio is theirs / ours.
  *
- * Method (fair and stable on a shared 2-core machine):
- * - both parsers are warmed up (≥ 300 ms each) before anything is timed;
- * - a batch repeats one parser on one file until it lasts ≥ 50 ms; its figure is the mean
- *   time per parse, garbage collection included (midi-file's garbage is most of its cost
- *   at 20k notes and more; ours is one table per parse);
- * - batches alternate between the parsers in ABBA order (A B, then B A), so both see the
- *   same load and neither always runs just after the other's garbage;
- * - a figure is the median of its batches; a ratio is the ratio of the two medians.
- *
- * The allocator. Each of our parses returns a fresh 22-byte-per-note buffer, allocated with
- * malloc; midi-file's objects live in V8's heap, which keeps its pages. glibc gives freed
- * memory back to the system as soon as more than 128 KiB lies free at the top of its heap
- * (and maps anything over 128 KiB afresh), and on this VM a page the system gets back costs
- * 10–35 µs to fault in again (free-page reporting to the host): at 2k notes that was more
- * than the whole parse, and it came and went from batch to batch. Browsers' allocators
- * (and jemalloc, tcmalloc) keep freed memory for reuse. So the figures are measured in a
- * child process with glibc told to do the same (RESIDENT_MALLOC below: keep up to 256 MiB
- * free, map only blocks over 32 MiB); the same measurement with glibc's defaults is reported
- * too, as `parse.default_malloc.*`. The setting changes where memory comes from, not what
- * either parser does; it is ignored where the C library is not glibc.
- *
- * A small file parsed over and over is partly learned by the branch predictor (ours more
- * than midi-file, whose cost is allocation): `…2k_8_files` rotates 8 seeded 2k pieces.
+ * Where it is measured, and why three times:
+ * 1. Node, glibc keeping freed memory (the `parse.ratio_vs_midi_file.*` figures). Each of our
+ *    parses returns a fresh 22-byte-per-note buffer from malloc; midi-file's objects live in
+ *    V8's heap, which keeps its pages. glibc gives freed memory back to the system as soon as
+ *    more than 128 KiB lies free at the top of its heap, and on this VM a page the system
+ *    gets back costs about 10 µs to fault in again (`parse.first_touch_us_per_page`, measured
+ *    in the run; a desktop pays 0.1–0.5 µs): at 2k notes that can be more than the whole
+ *    parse, and it came and went from batch to batch. So this run is made in a child process
+ *    with glibc told to keep freed memory (RESIDENT_MALLOC: keep up to 256 MiB, map only
+ *    blocks over 32 MiB), as jemalloc and tcmalloc do: it changes where memory comes from,
+ *    not what either parser does.
+ * 2. Node with glibc's defaults: `parse.default_malloc.*`.
+ * 3. Headless Chromium, the app's own runtime: `parse.chromium.*`. Its allocator gives the
+ *    pages of freed ArrayBuffers back too, so on this VM that run mostly measures page faults
+ *    on our fresh tables (see docs/smf.md "Measured").
  */
 import { spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { parseMidi as midiFileParse } from 'midi-file';
-import { parseMidi } from '../src/midi/smf/parse.ts';
-import { writeMidi } from '../src/midi/smf/write.ts';
-import { generatePiece } from '../tests/fixtures/midi/generate.ts';
+import { chromium } from 'playwright-core';
+import { build } from 'vite';
+import { CHROMIUM, CHROMIUM_ARGS } from '../tests/browser/harness.ts';
+import { firstTouchUsPerPage, measureParse, type Measured } from './parse-measure.ts';
 
 // @tonejs/midi ships CommonJS for Node; its named export is not visible to an ES import there.
 const { Midi } = createRequire(import.meta.url)('@tonejs/midi') as typeof import('@tonejs/midi');
-
-const SIZES: readonly [string, number, number][] = [
-  // label, notes, rounds (each round: two batches of each parser, ABBA)
-  ['2k', 2_000, 8],
-  ['20k', 20_000, 8],
-  ['200k', 200_000, 4],
-];
-/** @tonejs/midi pairs notes in quadratic time (≈ 40 s for 200k notes): measured only up to this. */
-const TONEJS_MAX_NOTES = 20_000;
-const BATCH_MS = 50;
-const WARM_MS = 300;
-const ROTATE_FILES = 8;
 
 /** glibc keeps freed memory (see the header); other C libraries ignore the variable. */
 const RESIDENT_MALLOC = 'glibc.malloc.trim_threshold=268435456:glibc.malloc.top_pad=16777216:glibc.malloc.mmap_threshold=33554432';
 const CHILD_FLAG = '--measure';
 
-function median(xs: readonly number[]): number {
-  const s = [...xs].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 === 1 ? s[m] : (s[m - 1] + s[m]) / 2;
+const TONEJS = {
+  name: 'tonejs',
+  // Its note pairing is quadratic (≈ 40 s for 200k notes): measured only up to this.
+  maxNotes: 20_000,
+  count: (bytes: Uint8Array) => new Midi(bytes).tracks.reduce((a, t) => a + t.notes.length, 0),
+  parse: (bytes: Uint8Array) => new Midi(bytes),
+};
+
+/** Prefixes every figure with `prefix` and prints the lines. */
+function report(prefix: string, m: Measured, out: Record<string, number>): void {
+  for (const line of m.lines) console.log(line);
+  for (const [k, v] of Object.entries(m.figures)) out[prefix + k] = v;
 }
 
-/** Warms f up for WARM_MS and returns how many calls make a batch of at least BATCH_MS. */
-function calibrate(f: () => unknown): number {
-  let calls = 0;
-  const t0 = performance.now();
-  while (performance.now() - t0 < WARM_MS || calls < 3) { f(); calls++; }
-  const per = (performance.now() - t0) / calls;
-  return Math.max(1, Math.ceil(BATCH_MS / per));
-}
-
-/** Mean ms per call over one batch of `calls` calls. */
-function batch(f: () => unknown, calls: number): number {
-  const t0 = performance.now();
-  for (let k = 0; k < calls; k++) f();
-  return (performance.now() - t0) / calls;
-}
-
-/** Median batch time (ms per call) of each parser, batches in ABBA order. */
-function race(parsers: readonly (() => unknown)[], rounds: number): number[] {
-  const calls = parsers.map(calibrate);
-  const times: number[][] = parsers.map(() => []);
-  for (let r = 0; r < rounds; r++) {
-    for (let i = 0; i < parsers.length; i++) times[i].push(batch(parsers[i], calls[i]));
-    for (let i = parsers.length - 1; i >= 0; i--) times[i].push(batch(parsers[i], calls[i]));
-  }
-  if (process.env.DBG) console.error(times.map((t) => t.map((x) => (x * 1000).toFixed(0)).join(" ")).join(" | "));
-  return times.map(median);
-}
-
-/** A parser over several files in turn: one call parses the next file. */
-function rotating(parse: (b: Uint8Array) => unknown, files: readonly Uint8Array[]): () => unknown {
-  let k = 0;
-  return () => parse(files[k++ % files.length]);
-}
-
-/** The whole measurement, in this process; `tone`: also time @tonejs/midi and the extra cases. */
-function measure(tone: boolean): Record<string, number> {
-  const out: Record<string, number> = {};
-  for (const [label, n, rounds] of SIZES) {
-    if (process.env.PARSE_ONLY && process.env.PARSE_ONLY !== label) continue;
-    const bytes = writeMidi(generatePiece(n, 1));
-    const ours = parseMidi(bytes);
-    if (!ours.ok || ours.file.notes.count !== n) throw new Error(`bench parse: our parser read ${ours.ok ? ours.file.notes.count : ours.error.message} notes of ${n}`);
-    const withTone = tone && n <= TONEJS_MAX_NOTES;
-    if (withTone) {
-      const toneCount = new Midi(bytes).tracks.reduce((a, t) => a + t.notes.length, 0);
-      if (toneCount !== n) throw new Error(`bench parse: @tonejs/midi read ${toneCount} notes of ${n}`);
-    }
-    const [oursMs, mfMs] = race([() => parseMidi(bytes), () => midiFileParse(bytes)], rounds);
-    out[`parse.ms.${label}`] = oursMs;
-    out[`parse.midi_file_ms.${label}`] = mfMs;
-    out[`parse.ratio_vs_midi_file.${label}`] = mfMs / oursMs;
-    out[`parse.us_per_note.${label}`] = (oursMs * 1000) / n;
-    out[`parse.midi_file_us_per_note.${label}`] = (mfMs * 1000) / n;
-    let line = `${label.padStart(4)} notes (${(bytes.length / 1024).toFixed(0)} KiB): ours ${oursMs.toFixed(3)} ms (${((oursMs * 1000) / n).toFixed(3)} µs/note)`;
-    line += ` | midi-file ${mfMs.toFixed(3)} ms (${((mfMs * 1000) / n).toFixed(3)} µs/note), ×${(mfMs / oursMs).toFixed(2)}`;
-    if (withTone) {
-      // Alone, after the race: its garbage (a lot) is not collected on the others' time.
-      const toneMs = race([() => new Midi(bytes)], 2)[0];
-      out[`parse.tonejs_ms.${label}`] = toneMs;
-      out[`parse.ratio_vs_tonejs.${label}`] = toneMs / oursMs;
-      line += ` | @tonejs/midi ${toneMs.toFixed(3)} ms, ×${(toneMs / oursMs).toFixed(2)}`;
-    } else if (tone) {
-      line += ` | @tonejs/midi skipped: its note pairing is quadratic (tens of seconds at ${label})`;
-    }
-    console.error(line);
-  }
-  if (!tone) return out;
-  // Eight 2k pieces in turn: what a small file costs when the branch predictor cannot learn it.
-  const files = Array.from({ length: ROTATE_FILES }, (_, i) => writeMidi(generatePiece(2_000, i + 1)));
-  const [rotMs, rotMf] = race([rotating(parseMidi, files), rotating(midiFileParse, files)], 8);
-  out['parse.ratio_vs_midi_file.2k_8_files'] = rotMf / rotMs;
-  out['parse.us_per_note.2k_8_files'] = (rotMs * 1000) / 2_000;
-  console.error(`  2k notes, ${ROTATE_FILES} files in turn: ours ${rotMs.toFixed(3)} ms (${((rotMs * 1000) / 2_000).toFixed(3)} µs/note) | midi-file ${rotMf.toFixed(3)} ms, ×${(rotMf / rotMs).toFixed(2)}`);
-  // The same notes in one track (how e-pianos and recordings store a performance): no merge.
-  const oneTrack = generatePiece(20_000, 1);
-  const single = writeMidi({ ...oneTrack, notes: oneTrack.notes.map((x) => ({ ...x, track: 1 })) });
-  const [oneMs, oneMf] = race([() => parseMidi(single), () => midiFileParse(single)], 5);
-  out['parse.ratio_vs_midi_file.20k_one_track'] = oneMf / oneMs;
-  out['parse.us_per_note.20k_one_track'] = (oneMs * 1000) / 20_000;
-  console.error(` 20k notes in one track: ours ${oneMs.toFixed(3)} ms | midi-file ${oneMf.toFixed(3)} ms, ×${(oneMf / oneMs).toFixed(2)}`);
-  return out;
-}
-
-/** Runs measure() in a fresh process (`malloc`: GLIBC_TUNABLES, or null for the defaults). */
-function inChild(malloc: string | null, tone: boolean): Record<string, number> {
+/** Runs the race in a fresh Node process (`malloc`: GLIBC_TUNABLES, or null for the defaults). */
+function inChild(malloc: string | null, tone: boolean): Measured & { pageUs: number } {
   const here = fileURLToPath(import.meta.url);
   const env = { ...process.env };
   if (malloc === null) delete env.GLIBC_TUNABLES;
@@ -166,24 +72,58 @@ function inChild(malloc: string | null, tone: boolean): Record<string, number> {
   });
   const last = (r.stdout ?? '').trim().split('\n').pop() ?? '';
   if (r.status !== 0 || !last.startsWith('{')) throw new Error(`bench parse: the measuring process failed (${r.status}): ${r.error?.message ?? last}`);
-  return JSON.parse(last) as Record<string, number>;
+  return JSON.parse(last) as Measured & { pageUs: number };
+}
+
+/** The same race in headless Chromium: bench/parse-page.ts bundled by vite, run on about:blank. */
+async function inChromium(): Promise<Measured & { pageUs: number }> {
+  const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+  const bundle = await build({
+    configFile: false,
+    root,
+    logLevel: 'warn',
+    build: { write: false, minify: true, lib: { entry: resolve(root, 'bench/parse-page.ts'), formats: ['iife'], name: 'AyatsuriParseBench' } },
+  });
+  const outputs = Array.isArray(bundle) ? bundle : [bundle];
+  const chunk = outputs.flatMap((o) => ('output' in o ? o.output : [])).find((c) => c.type === 'chunk');
+  if (chunk === undefined || chunk.type !== 'chunk') throw new Error('bench parse: vite produced no bundle for the Chromium page');
+  const browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, headless: true });
+  try {
+    const page = await browser.newPage();
+    await page.goto('about:blank');
+    await page.addScriptTag({ content: chunk.code });
+    return await page.evaluate(() => {
+      const w = globalThis as unknown as { ayatsuriParseBench: () => Measured & { pageUs: number } };
+      return w.ayatsuriParseBench();
+    });
+  } finally {
+    await browser.close();
+  }
 }
 
 export async function run(): Promise<Record<string, number>> {
+  const out: Record<string, number> = {};
   console.log('MIDI parse: ms per file, median of ≥ 50 ms batches, batches alternating (ABBA).');
   console.log('midi-file: bytes → events. ours: bytes → paired notes in seconds (own table) + tempo map + pedals + warnings.');
-  console.log('glibc keeping freed memory (see bench/parse.ts):');
-  const out = inChild(RESIDENT_MALLOC, true);
-  console.log("glibc's defaults (freed memory goes back to the system, refaulted at 10–35 µs a page here):");
+  console.log('Node, glibc keeping freed memory (see bench/parse.ts):');
+  const kept = inChild(RESIDENT_MALLOC, true);
+  report('parse.', kept, out);
+  console.log("Node, glibc's defaults (freed memory goes back to the system and is faulted in again):");
   const plain = inChild(null, false);
-  for (const [k, v] of Object.entries(plain)) {
-    if (k.startsWith('parse.ratio_vs_midi_file.') || k.startsWith('parse.us_per_note.')) out[k.replace('parse.', 'parse.default_malloc.')] = v;
-  }
+  report('parse.default_malloc.', plain, out);
+  out['parse.first_touch_us_per_page'] = plain.pageUs;
+  console.log(`  first write to a fresh 4 KiB page: ${plain.pageUs.toFixed(2)} µs here (a desktop: 0.1–0.5 µs)`);
+  console.log('Headless Chromium (the app\'s runtime):');
+  const web = await inChromium();
+  report('parse.chromium.', web, out);
+  out['parse.chromium.first_touch_us_per_page'] = web.pageUs;
+  console.log(`  first write to a fresh 4 KiB page in the page: ${web.pageUs.toFixed(2)} µs`);
   return out;
 }
 
 if (process.argv[2] === CHILD_FLAG) {
-  console.log(JSON.stringify(measure(process.argv[3] === 'tone')));
+  const m = measureParse(process.argv[3] === 'tone' ? TONEJS : null, process.env.PARSE_ONLY ?? null);
+  console.log(JSON.stringify({ ...m, pageUs: firstTouchUsPerPage() }));
 } else if (import.meta.url === `file://${process.argv[1]}`) {
   console.log(await run());
 }
