@@ -29,7 +29,7 @@ const panels = need('panels');
 const lessonSlot = document.createElement('div');
 lessonSlot.className = 'slot slot-lesson';
 app.bar.root.append(lessonSlot);
-const lesson = new LessonView(app, playback, lessonSlot, panels);
+const lesson = new LessonView(app, playback, lessonSlot, panels, (notes) => inputs.piano.setAwaited(notes));
 const share = new ShareUI({ app, playback, lesson }, lessonSlot, panels);
 const record = new RecordUI(
   app,

@@ -75,6 +75,8 @@ const STUMBLE_BODY = 'waist';
 /** Student notes this long before the teacher's start (s) are noodling during the count-in, not the piece. */
 const BEFORE_START_S = 0.3;
 
+const NO_KEYS: readonly number[] = [];
+
 /** Status line states (LessonView.showStatus); waiting ones are STATUS_WAITING + group · 256 + keys awaited. */
 const STATUS_NONE = -1;
 const STATUS_READY = 0;
@@ -158,6 +160,8 @@ export class LessonView {
     private readonly playback: Playback,
     barSlot: HTMLElement,
     panelHost: HTMLElement,
+    /** Shows the keys the teacher waits for (the on-screen piano's setAwaited); [] clears them. */
+    private readonly showAwaited: (notes: readonly number[]) => void = () => {},
   ) {
     this.button = el('button', { type: 'button', class: 'lesson-button', 'aria-pressed': 'false', title: 'Practise the piece with a teacher puppet' }, 'Lesson');
     this.button.addEventListener('click', () => {
@@ -262,6 +266,8 @@ export class LessonView {
     this.teacherBuild = null;
     this.app.setStudentLag(0);
     this.feelState = INITIAL_FEEL;
+    this.statusKey = STATUS_NONE;
+    this.showAwaited(NO_KEYS);
   }
 
   setMode(mode: FollowMode): void {
@@ -501,6 +507,7 @@ export class LessonView {
     if (key === this.statusKey) return;
     this.statusKey = key;
     const waiting = key >= STATUS_WAITING;
+    this.showAwaited(waiting ? keys : NO_KEYS);
     let text: string;
     if (key === STATUS_READY) text = 'Play the first note, or press Record, and the teacher begins.';
     else if (key === STATUS_OVER) text = 'The piece is over. Press Start again, or Record a take.';

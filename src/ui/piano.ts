@@ -163,6 +163,10 @@ const CSS = `
 .ay-black[data-on='file'] { background: linear-gradient(#2f4a63, #4f7596 85%, #5b82a3); color: #e6f0f8; }
 .ay-white[data-on='pedal'] { background: linear-gradient(#b9a98c, #d8c7a4 75%, #cdbd9b); }
 .ay-black[data-on='pedal'] { background: linear-gradient(#3b3325, #5a4c33 85%, #655539); }
+.ay-key[data-awaited]::after { content: ''; position: absolute; left: 12%; right: 12%; bottom: 18%; height: 16%; max-height: 22px; border-radius: 3px;
+  background: #6fd08c; box-shadow: 0 0 8px #6fd08c; animation: ay-awaited 1.1s ease-in-out infinite alternate; }
+@keyframes ay-awaited { from { opacity: 0.55; } to { opacity: 1; } }
+@media (prefers-reduced-motion: reduce) { .ay-key[data-awaited]::after { animation: none; } }
 .ay-key-hint { opacity: 0.85; }
 .ay-key-name { font-weight: 500; font-size: 9px; opacity: 0.7; margin-top: 2px; }
 @container (max-width: 640px) { .ay-key-name { display: none; } .ay-key { font-size: 9px; } }
@@ -204,6 +208,8 @@ export class Piano {
   private readonly down = new Uint8Array(128);
   private readonly held = new Uint8Array(128);
   private readonly shown = new Uint8Array(128);
+  /** Per note: 1 while a lesson waits for it (setAwaited). */
+  private readonly awaitedKeys = new Uint8Array(128);
   private pedalBits = 0;
   /** Per note: how many of this piano's pointers hold it. */
   private readonly presses = new Uint8Array(128);
@@ -311,6 +317,23 @@ export class Piano {
     }
   }
 
+  /**
+   * Mark the keys a lesson waits for (a green bar that pulses), unmarking the others; an
+   * empty list clears them. Independent of lighting: a key can be awaited and sounding.
+   */
+  setAwaited(notes: readonly number[]): void {
+    for (let n = 0; n < 128; n++) {
+      let want = 0;
+      for (let i = 0; i < notes.length; i++) if (notes[i] === n) want = 1;
+      if (want === this.awaitedKeys[n]) continue;
+      this.awaitedKeys[n] = want;
+      const k = this.keyEls[n];
+      if (k === null) continue;
+      if (want === 1) k.dataset.awaited = '';
+      else delete k.dataset.awaited;
+    }
+  }
+
   /** Darken every key of `source`, or of every source. */
   clearSounding(source?: EventSource): void {
     const mask = source === undefined ? 0xff : SOURCE_BIT[source];
@@ -405,6 +428,7 @@ export class Piano {
         name.textContent = noteName(n);
         k.append(name);
       }
+      if (this.awaitedKeys[n] === 1) k.dataset.awaited = '';
       this.keyEls[n] = k;
       this.hintEls[n] = hint;
       this.shown[n] = SHOW_NONE;

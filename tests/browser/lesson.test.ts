@@ -84,6 +84,10 @@ async function connect(page: Page): Promise<void> {
 const lesson = (page: Page) => page.evaluate(() => window.__ayatsuri.lesson());
 const key = (page: Page, pitch: number, on: boolean) => page.evaluate(([id, p, o]) => window.__fakeMidi.send(id as string, o ? [0x90, p as number, 90] : [0x80, p as number, 64]), [KBD.id, pitch, on] as const);
 
+/** The notes the on-screen piano marks as awaited, ascending. */
+const awaitedKeys = (page: Page) =>
+  page.evaluate(() => [...document.querySelectorAll<HTMLElement>('.ay-key[data-awaited]')].map((k) => Number(k.dataset.note)).sort((a, b) => a - b));
+
 describe('the lesson view (issue 5)', () => {
   it('a lesson link opens with two puppets, and in wait mode the teacher waits for the next note', async () => {
     const { page, context, errors } = await openApp(h, { hash: await lessonHash('wait'), midi: { mode: 'grant', devices: [KBD] } });
@@ -107,17 +111,21 @@ describe('the lesson view (issue 5)', () => {
     expect(w.waiting).toBe(true);
     expect(w.position).toBeCloseTo(BEAT, 6);
     expect(await page.locator('.lesson-status').innerText()).toMatch(/waits for you: D4/);
+    expect(await awaitedKeys(page), 'the on-screen piano marks the key the teacher waits for').toEqual([PITCHES[1]]);
     expect(w.teacherEvents, 'the teacher danced the first note').toBeGreaterThanOrEqual(2);
 
     await key(page, PITCHES[1], true);
     await waitFor(page, () => window.__ayatsuri.lesson().position > 0.5 + 0.05, 5_000, 'the teacher goes on');
     await waitFor(page, () => window.__ayatsuri.lesson().waiting && window.__ayatsuri.lesson().position > 0.99, 10_000, 'and waits at the third note');
     expect((await lesson(page)).position).toBeCloseTo(2 * BEAT, 6);
+    expect(await awaitedKeys(page), 'the mark moves on to the next note').toEqual([PITCHES[2]]);
     await key(page, PITCHES[1], false);
 
     // The ghost toggle puts the teacher over the student.
     await page.selectOption('.lesson-layout', 'ghost');
     expect((await lesson(page)).layout).toBe('ghost');
+    await page.locator('.lesson-panel .panel-close').click();
+    expect(await awaitedKeys(page), 'closing the lesson clears the mark').toEqual([]);
     expect(errors).toEqual([]);
     await context.close();
   });
