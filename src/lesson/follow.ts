@@ -61,10 +61,18 @@ export interface FollowMatch {
   /**
    * Page seconds the note came after the moment the reference clock, running on, reached
    * the group's onset: positive late, negative early. In 'wait' mode a positive value is
-   * how long the teacher waited. 0 for 'wrong'.
+   * how long the teacher waited. 0 for 'wrong', and for a note that moved the teacher on.
    */
   readonly error: number;
+  /** Groups this note made the teacher pass unplayed (wait mode: the student moved on); usually 0. */
+  readonly skipped: number;
 }
+
+/**
+ * Wait mode: how far past the awaited group a note may be to count as the student moving on
+ * (docs/lesson.md "Wait and follow").
+ */
+export const MOVE_ON_GROUPS = 3;
 
 export class WaitFollower {
   readonly params: FollowParams;
@@ -86,6 +94,14 @@ export class WaitFollower {
   private cursor = 0;
   private wrongCount = 0;
   private playedCount = 0;
+  private skippedCount = 0;
+  /**
+   * Wait mode: the last note-on, when it was wrong for the awaited group but a pitch of one
+   * of the next MOVE_ON_GROUPS groups (that group, its note, its time); -1 otherwise.
+   */
+  private aheadGroup = -1;
+  private aheadNote = -1;
+  private aheadTime = 0;
 
   constructor(reference: readonly NoteOnLike[], params: Partial<FollowParams> = {}) {
     this.params = { ...DEFAULT_FOLLOW_PARAMS, ...params };
@@ -125,6 +141,11 @@ export class WaitFollower {
     return this.playedCount;
   }
 
+  /** Groups the teacher passed unplayed because the student had moved on (wait mode). */
+  get skipped(): number {
+    return this.skippedCount;
+  }
+
   /** Starts (or restarts) the reference at `position` (reference seconds) at page time `now`. Clears what was played. */
   start(now: number, options: { position?: number; rate?: number; mode?: FollowMode } = {}): void {
     this.modeValue = options.mode ?? this.modeValue;
@@ -136,6 +157,8 @@ export class WaitFollower {
     this.groupDone.fill(0);
     this.wrongCount = 0;
     this.playedCount = 0;
+    this.skippedCount = 0;
+    this.aheadGroup = -1;
     this.cursor = this.firstGroupAtOrAfter(this.anchorPos);
   }
 
@@ -152,7 +175,7 @@ export class WaitFollower {
     this.modeValue = mode;
     if (mode === 'wait') {
       let c = this.firstGroupAtOrAfter(this.anchorPos);
-      while (c < this.groupCount && this.groupDone[c] === 1) c++;
+      while (c < this.groupCount && this.groupDone[c] !== 0) c++;
       this.cursor = c;
     }
   }
@@ -184,7 +207,7 @@ export class WaitFollower {
     let g = this.cursor;
     if (this.modeValue === 'follow') {
       g = this.firstGroupAtOrAfter(this.position(now) - this.params.lateWindow);
-      while (g < this.groupCount && this.groupDone[g] === 1) g++;
+      while (g < this.groupCount && this.groupDone[g] !== 0) g++;
     }
     return g < this.groupCount ? g : -1;
   }
@@ -200,7 +223,7 @@ export class WaitFollower {
     return out;
   }
 
-  /** True once group g was played. */
+  /** True once group g was played (not when it was passed because the student moved on). */
   isPlayed(g: number): boolean {
     return this.groupDone[g] === 1;
   }
@@ -220,7 +243,7 @@ export class WaitFollower {
     // to those a little ahead of the clock.
     let g = this.modeValue === 'wait' ? this.cursor : this.firstGroupAtOrAfter(p - par.lateWindow);
     for (; g < this.groupCount && this.groupOnset[g] <= p + par.earlyWindow; g++) {
-      if (this.groupDone[g] === 1) continue;
+      if (this.groupDone[g] !== 0) continue;
       let k = this.groupFirst[g];
       const end = this.groupFirst[g + 1];
       for (; k < end; k++) if (this.notePitch[k] === pitch && !(this.noteStruck[k] >= time - par.playWindow)) break;
@@ -239,14 +262,82 @@ export class WaitFollower {
             this.anchorWall = time;
           }
           let c = g + 1;
-          while (c < this.groupCount && this.groupDone[c] === 1) c++;
+          while (c < this.groupCount && this.groupDone[c] !== 0) c++;
           this.cursor = c;
         }
       }
-      return { kind: 'match', time, pitch, group: g, completes, error };
+      this.aheadGroup = -1;
+      return { kind: 'match', time, pitch, group: g, completes, error, skipped: 0 };
+    }
+    if (this.modeValue === 'wait') {
+      // The last ahead note is not struck yet: it must not be found again.
+      const exclude = this.aheadGroup >= 0 ? this.aheadNote : -1;
+      const h = this.aheadOf(pitch, time, exclude);
+      const k = h >= 0 ? this.noteOf(h, pitch, time, exclude) : -1;
+      if (h >= 0 && this.aheadGroup >= 0 && h >= this.aheadGroup && h <= this.aheadGroup + 1) return this.moveOn(h, k, time, pitch);
+      this.aheadGroup = h;
+      this.aheadNote = k;
+      this.aheadTime = time;
     }
     this.wrongCount++;
-    return { kind: 'wrong', time, pitch, group: -1, completes: false, error: 0 };
+    return { kind: 'wrong', time, pitch, group: -1, completes: false, error: 0, skipped: 0 };
+  }
+
+  /** The first of the MOVE_ON_GROUPS groups after the awaited one with `pitch` not yet struck (other than note `exclude`); -1 if none. */
+  private aheadOf(pitch: number, time: number, exclude: number): number {
+    const last = Math.min(this.groupCount - 1, this.cursor + MOVE_ON_GROUPS);
+    for (let h = this.cursor + 1; h <= last; h++) {
+      if (this.groupDone[h] === 0 && this.noteOf(h, pitch, time, exclude) >= 0) return h;
+    }
+    return -1;
+  }
+
+  /** The note of group g with `pitch` not struck within the play window before `time`, other than `exclude`; -1 if none. */
+  private noteOf(g: number, pitch: number, time: number, exclude: number): number {
+    for (let k = this.groupFirst[g]; k < this.groupFirst[g + 1]; k++) {
+      if (k !== exclude && this.notePitch[k] === pitch && !(this.noteStruck[k] >= time - this.params.playWindow)) return k;
+    }
+    return -1;
+  }
+
+  /**
+   * Wait mode: the last note and this one continue the piece past the awaited group (the
+   * first in group aheadGroup, this one in group h, the same or the next): the student has
+   * moved on. The groups before aheadGroup not played are passed, the earlier note counts for
+   * its group (no longer as wrong), and the teacher goes on from group h's onset, now.
+   */
+  private moveOn(h: number, k: number, time: number, pitch: number): FollowMatch {
+    const a = this.aheadGroup;
+    this.aheadGroup = -1;
+    let skipped = 0;
+    for (let g = this.cursor; g < a; g++) {
+      if (this.groupDone[g] !== 0) continue;
+      this.groupDone[g] = 2;
+      skipped++;
+    }
+    this.skippedCount += skipped;
+    this.wrongCount--;
+    this.noteStruck[this.aheadNote] = this.aheadTime;
+    if (a < h && this.struckTogether(a, this.aheadTime) >= this.needed(a)) {
+      this.groupDone[a] = 1;
+      this.playedCount++;
+    } else if (a < h) {
+      this.groupDone[a] = 2;
+      this.skippedCount++;
+      skipped++;
+    }
+    this.noteStruck[k] = time;
+    const completes = this.struckTogether(h, time) >= this.needed(h);
+    if (completes) {
+      this.groupDone[h] = 1;
+      this.playedCount++;
+    }
+    let c = h;
+    while (c < this.groupCount && this.groupDone[c] !== 0) c++;
+    this.cursor = c;
+    this.anchorPos = this.groupOnset[h];
+    this.anchorWall = time;
+    return { kind: 'match', time, pitch, group: h, completes, error: 0, skipped };
   }
 
   /** Pitches of group g that a chord needs struck together. */

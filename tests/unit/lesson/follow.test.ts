@@ -57,6 +57,43 @@ describe('WaitFollower: wait mode (issue 5 item 7)', () => {
     expect(f.wrong).toBe(2);
   });
 
+  it('follows a student who has moved on: two notes that continue the piece pass the note missed', () => {
+    const f = new WaitFollower(REF);
+    f.start(0);
+    f.noteOn(0.6, 60); // C
+    expect(f.position(3)).toBeCloseTo(1, 12); // waiting for D, which the student never plays
+    expect(f.noteOn(3, 64).kind).toBe('match'); // E, early enough to count for its own note
+    expect(f.noteOn(3.5, 60).kind).toBe('wrong'); // the chord's C: still waiting for D
+    expect(f.position(3.55)).toBeCloseTo(1, 12);
+    const m = f.noteOn(3.6, 67); // and its G: the student has moved on
+    expect(m).toMatchObject({ kind: 'match', group: 3, completes: true, error: 0, skipped: 1 });
+    expect(f.skipped).toBe(1);
+    expect(f.wrong, 'the chord note that looked wrong counts for its chord').toBe(0);
+    expect(f.isPlayed(1), 'D was passed, not played').toBe(false);
+    expect(f.position(3.9)).toBeCloseTo(1.8, 12); // on from the chord's onset, at once
+    expect(f.position(5)).toBeCloseTo(2, 12); // and waiting for F
+  });
+
+  it('is not moved on by a stray note, nor by two that do not continue each other', () => {
+    const f = new WaitFollower(REF);
+    f.start(0);
+    f.noteOn(0.6, 60);
+    f.noteOn(2, 67); // G of the chord ahead…
+    f.noteOn(2.2, 61); // …then a note that is nowhere: nothing follows from the G
+    f.noteOn(2.4, 60); // C of the chord ahead, alone
+    expect(f.position(3)).toBeCloseTo(1, 12);
+    f.noteOn(3, 71);
+    f.noteOn(3.2, 65); // F (two groups ahead)…
+    f.noteOn(3.4, 67); // …then the chord's G, which comes before it: not a continuation
+    expect(f.position(4)).toBeCloseTo(1, 12);
+    // The same key twice is not a continuation either.
+    f.noteOn(4, 67);
+    f.noteOn(4.2, 67);
+    expect(f.position(5)).toBeCloseTo(1, 12);
+    expect(f.skipped).toBe(0);
+    expect(f.wrong).toBe(8);
+  });
+
   it('does not stop at a note played a little early', () => {
     const f = new WaitFollower(REF);
     f.start(0);
@@ -130,8 +167,9 @@ describe('referencePositions: the position is a function of the notes and the ti
     const a = referencePositions(ref, played, fine, { mode: 'wait' });
     const b = referencePositions(ref, played, coarse, { mode: 'wait' });
     coarse.forEach((_, k) => expect(b[k]).toBeCloseTo(a[k * 37], 12));
-    // Never backwards, and waiting at the first skipped note (index 3) for good.
+    // Never backwards; past every note left out (the student plays on, so the teacher moves
+    // on), to wait at the last note, which is left out too (59 % 7 === 3).
     for (let i = 1; i < a.length; i++) expect(a[i]).toBeGreaterThanOrEqual(a[i - 1] - 1e-12);
-    expect(a.at(-1)).toBeCloseTo(ref[3].time, 12);
+    expect(a.at(-1)).toBeCloseTo(ref[59].time, 12);
   });
 });
