@@ -95,6 +95,7 @@ const KEY = {
   followHands: 'fh',
   stiffness: 'st',
   sway: 'sw',
+  settle: 'se',
   camera: 'cam',
   start: 't',
   lesson: 'lesson',
@@ -113,6 +114,7 @@ const SETTING_KEYS: readonly (readonly [keyof DanceSettings, string])[] = [
   ['followHands', KEY.followHands],
   ['stiffness', KEY.stiffness],
   ['sway', KEY.sway],
+  ['settle', KEY.settle],
 ];
 
 const SETTING_TEXT: Record<keyof DanceSettings, { readonly what: string; readonly valid: string }> = {
@@ -121,6 +123,7 @@ const SETTING_TEXT: Record<keyof DanceSettings, { readonly what: string; readonl
   followHands: { what: '“follow the hands” setting', valid: '1 or 0' },
   stiffness: { what: 'stiffness', valid: 'a number from 0 to 1' },
   sway: { what: 'sway', valid: 'a number from 0 to 1' },
+  settle: { what: 'settle', valid: 'a number from 0 to 1' },
 };
 
 export function defaultShareState(): ShareState {
@@ -204,7 +207,7 @@ export async function encodeShareHash(state: ShareState, options: EncodeOptions 
     const parts: [string, string][] = [[KEY.version, String(HASH_VERSION)]];
     const s = sanitizeSettings(state.settings).settings;
     parts.push([KEY.build, s.build], [KEY.split, numberText(s.split)], [KEY.followHands, s.followHands ? '1' : '0']);
-    parts.push([KEY.stiffness, numberText(s.stiffness)], [KEY.sway, numberText(s.sway)]);
+    parts.push([KEY.stiffness, numberText(s.stiffness)], [KEY.sway, numberText(s.sway)], [KEY.settle, numberText(s.settle)]);
     if (state.camera !== undefined) {
       const c = gateCamera(state.camera).camera;
       parts.push([KEY.camera, [c.azimuth, c.elevation, c.distance, ...c.target].map(numberText).join(',')]);

@@ -16,6 +16,8 @@ export interface DanceSettings {
   stiffness: number;
   /** §4.5 amount of head-string sway, 0..1. */
   sway: number;
+  /** 0 = the puppet swings on for long after a move, 1 = it settles within a second (the solver's damping, DESIGN.md). */
+  settle: number;
 }
 
 export const DEFAULT_SETTINGS: Readonly<DanceSettings> = Object.freeze({
@@ -24,6 +26,8 @@ export const DEFAULT_SETTINGS: Readonly<DanceSettings> = Object.freeze({
   followHands: true,
   stiffness: 0.7,
   sway: 0.5,
+  // 0.25: air drag 0.1/s, a swing's amplitude decaying with τ ≈ 20 s (the comic inertia of DESIGN.md).
+  settle: 0.25,
 });
 
 export const SPLIT_MIN = 36;
@@ -62,6 +66,7 @@ export function sanitizeSettings(input: unknown, base: Readonly<DanceSettings> =
     ['split', SPLIT_MIN, SPLIT_MAX, true],
     ['stiffness', 0, 1, false],
     ['sway', 0, 1, false],
+    ['settle', 0, 1, false],
   ];
   for (const [key, min, max, round] of fields) {
     if (!(key in o)) continue;
@@ -92,6 +97,22 @@ export function stiffnessToCompliance(stiffness: number): number {
   return COMPLIANCE_TABLE[i] + (COMPLIANCE_TABLE[i + 1] - COMPLIANCE_TABLE[i]) * f;
 }
 
+/**
+ * The Settle slider, 0 … 1 → the solver's air drag on every body (1/s; a swing's amplitude
+ * decays about as e^(−drag·t/2)): 0.03/s (swings on for about a minute) to 3/s (settles in
+ * under a second), about ×1.8 per eighth of the slider, so each step feels alike. The default
+ * (0.25) is exactly 0.1/s, the drag the puppet always had. Decimal literals interpolated
+ * linearly, not Math.pow, so Node and every browser compute the same bits.
+ */
+const DRAG_TABLE: readonly number[] = [0.03, 0.055, 0.1, 0.18, 0.3, 0.55, 1, 1.7, 3];
+
+export function settleToDamping(settle: number): number {
+  const s = settle < 0 ? 0 : settle > 1 ? 1 : settle;
+  const x = s * (DRAG_TABLE.length - 1);
+  const i = Math.min(DRAG_TABLE.length - 2, Math.floor(x));
+  const f = x - i;
+  return DRAG_TABLE[i] + (DRAG_TABLE[i + 1] - DRAG_TABLE[i]) * f;
+}
 
 /**
  * Seed of the §4.5 sway's random amplitude. Fixed, so the same performance always gives

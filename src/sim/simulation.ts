@@ -23,7 +23,7 @@ import { Solver } from '../physics/solver.ts';
 import type { SolverParams } from '../physics/solver.ts';
 import { EventQueue } from './queue.ts';
 import type { DanceSettings } from './settings.ts';
-import { DEFAULT_SETTINGS, stiffnessToCompliance } from './settings.ts';
+import { DEFAULT_SETTINGS, settleToDamping, stiffnessToCompliance } from './settings.ts';
 
 /** Longest stretch of simulated time one call may catch up; beyond it time is skipped (a stalled tab must not spiral). */
 export const MAX_CATCH_UP_S = 0.25;
@@ -33,7 +33,7 @@ export function mappingSettingsOf(s: DanceSettings): Partial<MappingSettings> {
 }
 
 export function solverParamsOf(s: DanceSettings): Partial<SolverParams> {
-  return { compliance: stiffnessToCompliance(s.stiffness) };
+  return { compliance: stiffnessToCompliance(s.stiffness), damping: settleToDamping(s.settle) };
 }
 
 export interface SimulationOptions {

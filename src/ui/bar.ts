@@ -29,6 +29,7 @@ export class ControlBar {
   private readonly splitLabel: HTMLElement;
   private readonly follow: HTMLInputElement;
   private readonly stiffness: HTMLInputElement;
+  private readonly settle: HTMLInputElement;
   private readonly sway: HTMLInputElement;
 
   constructor(container: HTMLElement, initial: DanceSettings, private readonly handlers: BarHandlers) {
@@ -57,6 +58,8 @@ export class ControlBar {
     this.follow.addEventListener('change', () => handlers.onChange({ followHands: this.follow.checked }));
     this.stiffness = el('input', { id: 'set-stiffness', type: 'range', min: '0', max: '1', step: '0.05' });
     this.stiffness.addEventListener('input', () => handlers.onChange({ stiffness: Number(this.stiffness.value) }));
+    this.settle = el('input', { id: 'set-settle', type: 'range', min: '0', max: '1', step: '0.05', title: 'Left: the puppet swings on after each move. Right: it comes to rest at once.' });
+    this.settle.addEventListener('input', () => handlers.onChange({ settle: Number(this.settle.value) }));
     this.sway = el('input', { id: 'set-sway', type: 'range', min: '0', max: '1', step: '0.05' });
     this.sway.addEventListener('input', () => handlers.onChange({ sway: Number(this.sway.value) }));
 
@@ -70,6 +73,7 @@ export class ControlBar {
       row('Split point', 'set-split', this.split, this.splitLabel),
       row('Follow the hands', 'set-follow', this.follow),
       row('Stiffness', 'set-stiffness', this.stiffness),
+      row('Settle', 'set-settle', this.settle),
       row('Sway', 'set-sway', this.sway),
     );
     settings.append(grid);
@@ -88,6 +92,7 @@ export class ControlBar {
     this.splitLabel.textContent = noteName(s.split);
     this.follow.checked = s.followHands;
     this.stiffness.value = String(s.stiffness);
+    this.settle.value = String(s.settle);
     this.sway.value = String(s.sway);
   }
 }

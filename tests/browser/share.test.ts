@@ -28,7 +28,7 @@ interface Diag {
   piece(): { name: string; notes: number } | null;
   playing(): boolean;
   position(): number;
-  settings(): { build: string; split: number; stiffness: number; sway: number; followHands: boolean };
+  settings(): { build: string; split: number; stiffness: number; sway: number; followHands: boolean; settle: number };
   camera(): Camera | null;
   shareLink(): string;
 }
@@ -91,13 +91,14 @@ describe('share links (issue 5)', () => {
     await page.selectOption('#set-build', 'male');
     await page.locator('#set-split').fill('55');
     await page.locator('#set-stiffness').fill('0.3');
+    await page.locator('#set-settle').fill('0.65');
     await page.locator('#bar .settings summary').click();
     const name = 'Scale in C & G <1>.mid';
     await dropFile(page, scale(), name);
     await waitFor(page, () => window.__ayatsuri.piece()?.notes === 72, 20_000, 'dropped piece loaded');
     await waitFor(page, () => window.__ayatsuri.bodyCount() === 14, 20_000, 'male build (14 parts)');
     const sent = await page.evaluate(() => ({ settings: window.__ayatsuri.settings(), camera: window.__ayatsuri.camera() }));
-    expect(sent.settings).toMatchObject({ build: 'male', split: 55, stiffness: 0.3 });
+    expect(sent.settings).toMatchObject({ build: 'male', split: 55, stiffness: 0.3, settle: 0.65 });
 
     await page.locator('.share-button').click();
     await waitFor(page, () => (document.querySelector('.share-link') as HTMLInputElement | null)?.value.startsWith('http') === true, 20_000, 'the link in the field');

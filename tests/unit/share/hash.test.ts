@@ -28,7 +28,7 @@ import { expectValidState, sameBytes } from './helpers.ts';
 const DEMO = new Uint8Array(readFileSync(new URL('../../../public/demo.mid', import.meta.url)));
 
 const LESSON: ShareState = {
-  settings: { build: 'male', split: 58, followHands: false, stiffness: 0.7, sway: 0.5 },
+  settings: { build: 'male', split: 58, followHands: false, stiffness: 0.7, sway: 0.5, settle: 0.8 },
   camera: { azimuth: 0.32, elevation: 0.1, distance: 3.4, target: [0, 0.95, 0] },
   start: 12.5,
   lesson: true,
@@ -52,7 +52,7 @@ function noise(seed: number, length: number): Uint8Array {
 
 describe('the share hash is readable', () => {
   it('writes the documented keys in order, with plain numbers and a readable camera', async () => {
-    expect(await encoded(LESSON)).toBe('#v=1&b=male&sp=58&fh=0&st=0.7&sw=0.5&cam=0.32,0.1,3.4,0,0.95,0&t=12.5&lesson=1&mode=wait&tempo=0.75');
+    expect(await encoded(LESSON)).toBe('#v=1&b=male&sp=58&fh=0&st=0.7&sw=0.5&se=0.8&cam=0.32,0.1,3.4,0,0.95,0&t=12.5&lesson=1&mode=wait&tempo=0.75');
   });
 
   it('puts the name before the piece and percent-encodes everything a linkifier or URLSearchParams could misread', async () => {
@@ -131,7 +131,7 @@ describe('encoding refuses what a link cannot carry, with a message', () => {
 
   it('writes only gated values: an app state with bad numbers gives a link that opens without complaint', async () => {
     const hash = await encoded({
-      settings: { build: 'male', split: 200, followHands: true, stiffness: Number.NaN, sway: -3 },
+      settings: { build: 'male', split: 200, followHands: true, stiffness: Number.NaN, sway: -3, settle: 7 },
       camera: { azimuth: 7, elevation: 9, distance: 0, target: [Infinity, -1, 5] },
       start: -4,
       lesson: false,
@@ -189,9 +189,10 @@ describe('decoding an ordinary or empty hash', () => {
 
 describe('hostile and broken links open with safe defaults and one message per bad part (issue 5 item 4)', () => {
   it('replaces each absurd or non-numeric setting with a usable value, one message each', async () => {
-    const r = await decodeShareHash('#v=1&b=robot&sp=1e999&fh=yes&st=NaN&sw=-0.5');
-    expect(r.messages).toHaveLength(5);
-    expect(r.state.settings).toEqual({ build: DEFAULT_SETTINGS.build, split: DEFAULT_SETTINGS.split, followHands: DEFAULT_SETTINGS.followHands, stiffness: DEFAULT_SETTINGS.stiffness, sway: 0 });
+    const r = await decodeShareHash('#v=1&b=robot&sp=1e999&fh=yes&st=NaN&sw=-0.5&se=2');
+    expect(r.messages).toHaveLength(6);
+    expect(r.state.settings).toEqual({ build: DEFAULT_SETTINGS.build, split: DEFAULT_SETTINGS.split, followHands: DEFAULT_SETTINGS.followHands, stiffness: DEFAULT_SETTINGS.stiffness, sway: 0, settle: 1 });
+    expect(r.messages.join(' ')).toMatch(/settle/);
     expect(r.messages.join(' ')).toMatch(/puppet build/);
     expect(r.messages.join(' ')).toMatch(/split point/);
     expectValidState(r.state);

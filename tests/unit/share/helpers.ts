@@ -64,6 +64,7 @@ export function randomState(rng: Rng): ShareState {
       followHands: rng.next() < 0.5,
       stiffness: edgy(rng, 0, 1),
       sway: edgy(rng, 0, 1),
+      settle: edgy(rng, 0, 1),
     },
     start: rng.next() < 0.3 ? 0 : edgy(rng, 0, MAX_START_SECONDS) * (rng.next() < 0.5 ? 1e-3 : 1),
     lesson: rng.next() < 0.5,
@@ -93,7 +94,7 @@ export function expectValidState(state: ShareState): void {
   const gated = sanitizeSettings(state.settings);
   expect(gated.corrected).toEqual([]);
   expect(state.settings).toEqual(gated.settings);
-  expect(Object.keys(state.settings).sort()).toEqual(['build', 'followHands', 'split', 'stiffness', 'sway']);
+  expect(Object.keys(state.settings).sort()).toEqual(['build', 'followHands', 'settle', 'split', 'stiffness', 'sway']);
   if (state.camera !== undefined) {
     const c = state.camera;
     const L = CAMERA_LIMITS;

@@ -1,8 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { noteOff, noteOn, type PerformanceEvent } from '../../../src/midi/events.ts';
-import { PH_EVENT_TIME, PH_SIM_TIME, POSE_LENGTH, POSE_STRINGS_OFFSET, POSE_STRING_STRIDE, S_HAND_L, S_HAND_R, S_FOOT_L, S_FOOT_R } from '../../../src/physics/layout.ts';
+import { PH_BODY_COUNT, PH_EVENT_TIME, PH_SIM_TIME, POSE_BODIES_OFFSET, POSE_BODY_STRIDE, POSE_LENGTH, POSE_STRINGS_OFFSET, POSE_STRING_STRIDE, S_HAND_L, S_HAND_R, S_FOOT_L, S_FOOT_R } from '../../../src/physics/layout.ts';
 import { MAX_CATCH_UP_S, Simulation } from '../../../src/sim/simulation.ts';
-import { DEFAULT_SETTINGS } from '../../../src/sim/settings.ts';
+import { DEFAULT_SETTINGS, type DanceSettings } from '../../../src/sim/settings.ts';
 
 function attachY(pose: Float64Array, s: number): number {
   return pose[POSE_STRINGS_OFFSET + s * POSE_STRING_STRIDE + 4];
@@ -74,6 +74,42 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(steps * sim.dt).toBeLessThanOrEqual(MAX_CATCH_UP_S + sim.dt);
     expect(sim.time).toBeGreaterThan(30 - sim.dt * 1.01);
     expect(sim.isFinite()).toBe(true);
+  });
+
+  it('settles as the Settle setting asks: a puppet set to settle stops swinging long before a floppy one', () => {
+    // Three seconds of hard playing, then silence; no head sway, so only the swing is left.
+    const evs = performance(11).filter((e) => e.time < 3);
+    const swing = (settings: Partial<DanceSettings>, change?: Partial<DanceSettings>): number => {
+      const sim = new Simulation({ settings: { ...DEFAULT_SETTINGS, sway: 0, ...settings }, seed: 7 });
+      const pose = new Float64Array(POSE_LENGTH);
+      const last = new Float64Array(POSE_LENGTH);
+      let k = 0;
+      let path = 0;
+      for (let f = 0; f <= 9 * 60; f++) {
+        const t = f / 60;
+        while (k < evs.length && evs[k].time <= t) sim.push(evs[k++]);
+        if (change !== undefined && f === 4 * 60) sim.setSettings(change);
+        sim.advanceTo(t);
+        sim.writePose(pose);
+        // How far the bodies travel between 7 s and 9 s (m).
+        if (t > 7) {
+          for (let b = 0; b < pose[PH_BODY_COUNT]; b++) {
+            const o = POSE_BODIES_OFFSET + b * POSE_BODY_STRIDE;
+            path += Math.hypot(pose[o] - last[o], pose[o + 1] - last[o + 1], pose[o + 2] - last[o + 2]);
+          }
+        }
+        last.set(pose);
+      }
+      return path;
+    };
+    const floppy = swing({ settle: 0 });
+    const usual = swing({ settle: DEFAULT_SETTINGS.settle });
+    const settled = swing({ settle: 1 });
+    expect(floppy, 'still swinging 4 s after the last note').toBeGreaterThan(0.05);
+    expect(usual).toBeLessThan(floppy);
+    expect(settled).toBeLessThan(0.1 * floppy);
+    // Changed while it swings, it takes effect at once.
+    expect(swing({ settle: 0 }, { settle: 1 })).toBeLessThan(0.2 * floppy);
   });
 
   it('switches build to 14 bodies and back, keeping time', () => {
