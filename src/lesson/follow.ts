@@ -69,10 +69,14 @@ export interface FollowMatch {
 }
 
 /**
- * Wait mode: how far past the awaited group a note may be to count as the student moving on
- * (docs/lesson.md "Wait and follow").
+ * Wait mode, moving on (docs/lesson.md "Moving on"): how many open groups past the awaited
+ * one a note may be in to be remembered; how soon (page s) the next note must continue it;
+ * and how far apart two notes of consecutive groups must be to be played rather than one
+ * finger smudging two keys.
  */
 export const MOVE_ON_GROUPS = 3;
+export const MOVE_ON_WITHIN_S = 3;
+export const SMUDGE_S = 0.04;
 
 export class WaitFollower {
   readonly params: FollowParams;
@@ -97,7 +101,7 @@ export class WaitFollower {
   private skippedCount = 0;
   /**
    * Wait mode: the last note-on, when it was wrong for the awaited group but a pitch of one
-   * of the next MOVE_ON_GROUPS groups (that group, its note, its time); -1 otherwise.
+   * of the next MOVE_ON_GROUPS open groups (that group, its note, its time); -1 otherwise.
    */
   private aheadGroup = -1;
   private aheadNote = -1;
@@ -173,6 +177,7 @@ export class WaitFollower {
     if (mode === this.modeValue) return;
     this.reanchor(now);
     this.modeValue = mode;
+    this.aheadGroup = -1;
     if (mode === 'wait') {
       let c = this.firstGroupAtOrAfter(this.anchorPos);
       while (c < this.groupCount && this.groupDone[c] !== 0) c++;
@@ -270,26 +275,47 @@ export class WaitFollower {
       return { kind: 'match', time, pitch, group: g, completes, error, skipped: 0 };
     }
     if (this.modeValue === 'wait') {
-      // The last ahead note is not struck yet: it must not be found again.
-      const exclude = this.aheadGroup >= 0 ? this.aheadNote : -1;
-      const h = this.aheadOf(pitch, time, exclude);
-      const k = h >= 0 ? this.noteOf(h, pitch, time, exclude) : -1;
-      if (h >= 0 && this.aheadGroup >= 0 && h >= this.aheadGroup && h <= this.aheadGroup + 1) return this.moveOn(h, k, time, pitch);
-      this.aheadGroup = h;
-      this.aheadNote = k;
+      const a = this.aheadGroup;
+      if (a >= 0 && time - this.aheadTime <= MOVE_ON_WITHIN_S && this.waiting(time)) {
+        // A continuation: another note of the remembered group (a chord), or a note of the
+        // next open group after it, struck as a note of its own (not with the same finger).
+        let h = a;
+        let k = this.noteOf(a, pitch, time, this.aheadNote);
+        if (k < 0 && time - this.aheadTime >= SMUDGE_S) {
+          h = this.nextOpen(a);
+          k = h < this.groupCount ? this.noteOf(h, pitch, time, -1) : -1;
+        }
+        if (k >= 0) return this.moveOn(h, k, time, pitch);
+      }
+      const g = this.aheadOf(pitch, time);
+      this.aheadGroup = g;
+      this.aheadNote = g >= 0 ? this.noteOf(g, pitch, time, -1) : -1;
       this.aheadTime = time;
     }
     this.wrongCount++;
     return { kind: 'wrong', time, pitch, group: -1, completes: false, error: 0, skipped: 0 };
   }
 
-  /** The first of the MOVE_ON_GROUPS groups after the awaited one with `pitch` not yet struck (other than note `exclude`); -1 if none. */
-  private aheadOf(pitch: number, time: number, exclude: number): number {
-    const last = Math.min(this.groupCount - 1, this.cursor + MOVE_ON_GROUPS);
-    for (let h = this.cursor + 1; h <= last; h++) {
-      if (this.groupDone[h] === 0 && this.noteOf(h, pitch, time, exclude) >= 0) return h;
+  /**
+   * The first of the MOVE_ON_GROUPS open groups after the awaited one with `pitch` not yet
+   * struck; -1 if none. Groups already played early do not count towards the three: in a fast
+   * passage several are.
+   */
+  private aheadOf(pitch: number, time: number): number {
+    let open = 0;
+    for (let h = this.cursor + 1; h < this.groupCount && open < MOVE_ON_GROUPS; h++) {
+      if (this.groupDone[h] !== 0) continue;
+      open++;
+      if (this.noteOf(h, pitch, time, -1) >= 0) return h;
     }
     return -1;
+  }
+
+  /** The first group after g not yet played or passed (groupCount if none). */
+  private nextOpen(g: number): number {
+    let h = g + 1;
+    while (h < this.groupCount && this.groupDone[h] !== 0) h++;
+    return h;
   }
 
   /** The note of group g with `pitch` not struck within the play window before `time`, other than `exclude`; -1 if none. */
@@ -302,9 +328,10 @@ export class WaitFollower {
 
   /**
    * Wait mode: the last note and this one continue the piece past the awaited group (the
-   * first in group aheadGroup, this one in group h, the same or the next): the student has
-   * moved on. The groups before aheadGroup not played are passed, the earlier note counts for
-   * its group (no longer as wrong), and the teacher goes on from group h's onset, now.
+   * first in group aheadGroup, this one in group h: the same, or the next open one): the
+   * student has moved on. The groups before aheadGroup not played are passed, the earlier
+   * note counts for its group (no longer as wrong; that group is passed too if it is a chord
+   * the one note does not complete), and the teacher goes on from group h's onset, now.
    */
   private moveOn(h: number, k: number, time: number, pitch: number): FollowMatch {
     const a = this.aheadGroup;

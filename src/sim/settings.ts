@@ -26,7 +26,8 @@ export const DEFAULT_SETTINGS: Readonly<DanceSettings> = Object.freeze({
   followHands: true,
   stiffness: 0.7,
   sway: 0.5,
-  // 0.25: air drag 0.1/s, a swing's amplitude decaying with τ ≈ 20 s (the comic inertia of DESIGN.md).
+  // 0.25: air drag 0.1/s, the puppet's drag from the start (a swing's amplitude decays with
+  // τ ≈ 16.5 s measured, docs/physics.md: the comic inertia of DESIGN.md).
   settle: 0.25,
 });
 
@@ -99,7 +100,7 @@ export function stiffnessToCompliance(stiffness: number): number {
 
 /**
  * The Settle slider, 0 … 1 → the solver's air drag on every body (1/s; a swing's amplitude
- * decays about as e^(−drag·t/2)): 0.03/s (swings on for about a minute) to 3/s (settles in
+ * decays about as e^(−drag·t/2), with the integrator's own slight loss): 0.03/s (τ ≈ 40 s) to 3/s (settles in
  * under a second), about ×1.8 per eighth of the slider, so each step feels alike. The default
  * (0.25) is exactly 0.1/s, the drag the puppet always had. Decimal literals interpolated
  * linearly, not Math.pow, so Node and every browser compute the same bits.

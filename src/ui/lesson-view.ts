@@ -145,6 +145,12 @@ export class LessonView {
   private startWall = 0;
   private refStart = 0;
   private cursor = 0;
+  /**
+   * The teacher strikes no note before this (reference s): the groups it passed when the
+   * student moved on (follow.ts "moving on") are not replayed in one burst; their releases
+   * and pedal changes still go out.
+   */
+  private passUntil = Number.NEGATIVE_INFINITY;
   private teacher: SimClient | null = null;
   private teacherBuild: string | null = null;
   private teacherEvents = 0;
@@ -394,6 +400,7 @@ export class LessonView {
     let c = 0;
     if (ev !== null) while (c < ev.count && ev.time[c] < this.refStart - 1e-9) c++;
     this.cursor = c;
+    this.passUntil = Number.NEGATIVE_INFINITY;
     this.teacher?.sendEvent({ kind: 'allNotesOff', time: performance.now() / 1000, source: 'file' });
   }
 
@@ -420,6 +427,7 @@ export class LessonView {
     } else if (e.time < this.startWall - BEFORE_START_S) return;
     const m = this.follower.add(e);
     if (m === null) return;
+    if (m.skipped > 0) this.passUntil = this.follower.groupOnset[m.group];
     const f = feel(this.feelState, m, e.time);
     this.feelState = f.state;
     this.app.setStudentLag(f.lag);
@@ -471,7 +479,8 @@ export class LessonView {
     const sim = this.teacher;
     if (ev !== null && sim !== null && this.running) {
       while (this.cursor < ev.count && ev.time[this.cursor] <= pos) {
-        this.emit(sim, piece, ev.kind[this.cursor], ev.index[this.cursor], now);
+        const kind = ev.kind[this.cursor];
+        if (kind !== EV_ON || ev.time[this.cursor] >= this.passUntil) this.emit(sim, piece, kind, ev.index[this.cursor], now);
         this.cursor++;
       }
     }

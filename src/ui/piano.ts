@@ -163,7 +163,7 @@ const CSS = `
 .ay-black[data-on='file'] { background: linear-gradient(#2f4a63, #4f7596 85%, #5b82a3); color: #e6f0f8; }
 .ay-white[data-on='pedal'] { background: linear-gradient(#b9a98c, #d8c7a4 75%, #cdbd9b); }
 .ay-black[data-on='pedal'] { background: linear-gradient(#3b3325, #5a4c33 85%, #655539); }
-.ay-key[data-awaited]::after { content: ''; position: absolute; left: 12%; right: 12%; bottom: 18%; height: 16%; max-height: 22px; border-radius: 3px;
+.ay-key[data-awaited]::after { content: ''; position: absolute; left: 14%; right: 14%; bottom: 34%; height: 7%; min-height: 4px; border-radius: 3px;
   background: #6fd08c; box-shadow: 0 0 8px #6fd08c; animation: ay-awaited 1.1s ease-in-out infinite alternate; }
 @keyframes ay-awaited { from { opacity: 0.55; } to { opacity: 1; } }
 @media (prefers-reduced-motion: reduce) { .ay-key[data-awaited]::after { animation: none; } }

@@ -118,6 +118,8 @@ describe('the lesson view (issue 5)', () => {
     await waitFor(page, () => window.__ayatsuri.lesson().position > 0.5 + 0.05, 5_000, 'the teacher goes on');
     await waitFor(page, () => window.__ayatsuri.lesson().waiting && window.__ayatsuri.lesson().position > 0.99, 10_000, 'and waits at the third note');
     expect((await lesson(page)).position).toBeCloseTo(2 * BEAT, 6);
+    // The marks follow on the next animation frame.
+    await page.waitForFunction((p) => document.querySelector<HTMLElement>('.ay-key[data-awaited]')?.dataset.note === String(p), PITCHES[2], { timeout: 5_000, polling: 50 });
     expect(await awaitedKeys(page), 'the mark moves on to the next note').toEqual([PITCHES[2]]);
     await key(page, PITCHES[1], false);
 

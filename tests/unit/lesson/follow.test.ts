@@ -74,6 +74,57 @@ describe('WaitFollower: wait mode (issue 5 item 7)', () => {
     expect(f.position(5)).toBeCloseTo(2, 12); // and waiting for F
   });
 
+  it('moves on in a fast passage, where the notes played early use up no look-ahead', () => {
+    // Thirty notes 0.08 s apart; the student plays all on time but the second. Waiting for
+    // it, the three after it fall in the early window (0.3 s) and are played early.
+    const fast = Array.from({ length: 30 }, (_, i) => n(0.5 + i * 0.08, 50 + i));
+    const f = new WaitFollower(fast);
+    f.start(0);
+    for (let i = 0; i < 30; i++) if (i !== 1) f.noteOn(0.5 + i * 0.08 + 0.01, 50 + i);
+    expect(f.skipped).toBe(1);
+    expect(f.wrong).toBe(0);
+    expect(f.played).toBe(29);
+  });
+
+  it('moves on past up to three groups left out, and across a pitch the piece repeats', () => {
+    // C D E F G A B C: the student leaves out D E F and plays on from G.
+    const scale = [60, 62, 64, 65, 67, 69, 71, 72].map((p, i) => n(0.5 + i * 0.5, p));
+    const a = new WaitFollower(scale);
+    a.start(0);
+    a.noteOn(0.5, 60);
+    a.noteOn(5, 67);
+    expect(a.noteOn(5.4, 69)).toMatchObject({ kind: 'match', skipped: 3 });
+    expect(a.position(5.4)).toBeCloseTo(3, 12);
+    // C D E F E G: the student leaves out D and E, then plays F E G (E again, later).
+    const tune = [60, 62, 64, 65, 64, 67].map((p, i) => n(0.5 + i * 0.5, p));
+    const b = new WaitFollower(tune);
+    b.start(0);
+    b.noteOn(0.5, 60);
+    b.noteOn(4, 65);
+    expect(b.noteOn(4.4, 64)).toMatchObject({ kind: 'match', group: 4, skipped: 2 });
+    expect(b.noteOn(4.8, 67)).toMatchObject({ kind: 'match', group: 5, completes: true });
+    expect(b.wrong).toBe(0);
+  });
+
+  it('does not move on for two keys smudged together, a note remembered long ago, or across a mode switch', () => {
+    const scale = [60, 62, 64, 65, 67, 69].map((p, i) => n(0.5 + i * 0.5, p));
+    const f = new WaitFollower(scale);
+    f.start(0);
+    f.noteOn(0.5, 60); // waiting for D from 1 s on
+    f.noteOn(3, 64);
+    f.noteOn(3.005, 65); // E and F with one finger
+    expect(f.position(4)).toBeCloseTo(1, 12);
+    f.noteOn(10, 67); // F (65) was remembered 7 s ago: G does not continue it
+    expect(f.position(11)).toBeCloseTo(1, 12);
+    f.noteOn(12, 64);
+    f.setMode(12.1, 'follow');
+    f.setMode(12.2, 'wait');
+    expect(f.position(13)).toBeCloseTo(1.5, 12); // waiting for E now
+    f.noteOn(13, 65); // F: the E struck before the switches is forgotten, so F alone moves nothing
+    expect(f.position(13.5)).toBeCloseTo(1.5, 12);
+    expect(f.skipped).toBe(0);
+  });
+
   it('is not moved on by a stray note, nor by two that do not continue each other', () => {
     const f = new WaitFollower(REF);
     f.start(0);

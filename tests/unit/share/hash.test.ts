@@ -187,6 +187,14 @@ describe('decoding an ordinary or empty hash', () => {
   });
 });
 
+describe('links made before a setting existed', () => {
+  it('open without a message, with that setting at its default (the Settle setting came later)', async () => {
+    const r = await decodeShareHash('#v=1&b=male&sp=58&fh=0&st=0.7&sw=0.5&t=12.5&lesson=1');
+    expect(r.messages).toEqual([]);
+    expect(r.state.settings).toEqual({ build: 'male', split: 58, followHands: false, stiffness: 0.7, sway: 0.5, settle: DEFAULT_SETTINGS.settle });
+  });
+});
+
 describe('hostile and broken links open with safe defaults and one message per bad part (issue 5 item 4)', () => {
   it('replaces each absurd or non-numeric setting with a usable value, one message each', async () => {
     const r = await decodeShareHash('#v=1&b=robot&sp=1e999&fh=yes&st=NaN&sw=-0.5&se=2');
