@@ -17,6 +17,7 @@ interface Diag {
   messages(): string[];
   injectFault(kind: 'exception' | 'nonFinite'): void;
   pose(): number[] | null;
+  settings(): { settle: number };
 }
 declare const window: Window & { __ayatsuri: Diag };
 
@@ -136,7 +137,13 @@ describe('the stage in Chromium (issue 2)', () => {
   it('moves the puppet when it is nudged with a click, far more than it drifts on its own', async () => {
     const { page, context } = await openApp(h);
     await waitFor(page, () => window.__ayatsuri?.poses() > 30 && document.querySelector('.tp-play[aria-label="Pause"]') !== null, 60_000, 'poses and demo');
-    await page.locator('.tp-play').click(); // pause the demo so the puppet hangs and swings out
+    // Settle set high (the solver's damping, a setting of its own), then the demo paused: the
+    // puppet comes to rest, so its own drift is small beside the flick.
+    await page.locator('#bar .settings summary').click();
+    await page.locator('#set-settle').fill('1');
+    await page.locator('#bar .settings summary').click();
+    await waitFor(page, () => window.__ayatsuri.settings().settle === 1, 5_000, 'settle applied');
+    await page.locator('.tp-play').click();
     await page.waitForTimeout(2500);
     const CHEST = 1; // body 1 is the top torso cylinder in both builds
     // Chest position with the pose's simulated time: velocities come out exact whatever the page's timing.
@@ -171,8 +178,11 @@ describe('the stage in Chromium (issue 2)', () => {
     await page.mouse.click(box!.x + s![0], box!.y + s![1]);
     const v1 = await velocity();
     const kick = change(v0, v1);
+    console.log(`nudge: kick ${kick.toFixed(3)} m/s, drift ${drift.toFixed(3)} m/s`);
     expect(kick, 'the flick changes the chest velocity (m/s)').toBeGreaterThan(0.25);
     expect(kick).toBeGreaterThan(1.5 * drift);
+    // Left at the default Settle this drift was 0.3 m/s and more, 2.5 s after the pause.
+    expect(drift, 'with Settle at 1 the paused puppet is nearly still: the setting reaches the worker').toBeLessThan(0.1);
     await context.close();
   });
 });
