@@ -181,7 +181,7 @@ describe('the stage in Chromium (issue 2)', () => {
     console.log(`nudge: kick ${kick.toFixed(3)} m/s, drift ${drift.toFixed(3)} m/s`);
     expect(kick, 'the flick changes the chest velocity (m/s)').toBeGreaterThan(0.25);
     expect(kick).toBeGreaterThan(1.5 * drift);
-    // Left at the default Settle this drift was 0.3 m/s and more, 2.5 s after the pause.
+    // Left at the default Settle this drift reached 0.34 m/s in one run, 2.5 s after the pause.
     expect(drift, 'with Settle at 1 the paused puppet is nearly still: the setting reaches the worker').toBeLessThan(0.1);
     await context.close();
   });
