@@ -30,6 +30,9 @@ export const CAMERA_LIMITS = {
   maxTargetOffset: 2,
 } as const;
 
+/** How far apart the two puppets stand in the lesson's 'beside' layout (m, centre to centre). */
+export const BESIDE_SPACING = 1.0;
+
 /** The view at start: a little to the puppet's left and above, so depth reads but the face shows. */
 export const DEFAULT_VIEW = { azimuth: 0.32, elevation: 0.1 } as const;
 

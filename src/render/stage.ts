@@ -21,6 +21,7 @@ import {
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { type BuildName, MAX_TOP_OFFSET } from '../physics/layout.ts';
 import {
+  BESIDE_SPACING,
   CAMERA_LIMITS,
   type CameraState,
   DEFAULT_VIEW,
@@ -102,8 +103,6 @@ export interface PickResult {
   readonly normal: [number, number, number];
 }
 
-/** How far apart the two puppets stand in the 'beside' layout (m, centre to centre). */
-export const BESIDE_SPACING = 1.0;
 const GHOST_OPACITY: Readonly<Record<Exclude<GhostMode, 'off'>, number>> = { beside: 0.6, ghost: 0.35 };
 /** Above the control: the handle and a little headroom, so framing never cuts the cross. */
 const CONTROL_HEADROOM = 0.14;
@@ -256,6 +255,8 @@ export class Stage {
     ghost.group.visible = this.ghostMode !== 'off';
     ghost.group.position.set(beside ? BESIDE_SPACING / 2 : 0, 0, 0);
     if (this.ghostMode !== 'off') ghost.setOpacity(GHOST_OPACITY[this.ghostMode]);
+    // Two puppets side by side need a wider picture (a narrow, portrait window most of all).
+    if (this.autoFrame) this.frame();
   }
 
   /**
@@ -297,12 +298,17 @@ export class Stage {
 
   /**
    * Points the camera at the live puppet so that all of it — strings and control included —
-   * fits the picture, from the current azimuth and elevation.
+   * fits the picture, from the current azimuth and elevation; in the lesson's 'beside' layout,
+   * both puppets (each stands BESIDE_SPACING / 2 from the centre).
    */
   frame(): void {
     const view = this.views[0];
     if (view === null) return;
     const box = this.reachBox(view, 0);
+    if (this.ghostMode === 'beside' && this.views[1] !== null) {
+      box.min.x -= BESIDE_SPACING / 2;
+      box.max.x += BESIDE_SPACING / 2;
+    }
     const cur = this.getCamera();
     const target = box.getCenter(this.tmp);
     const distance = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);

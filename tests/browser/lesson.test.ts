@@ -8,6 +8,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { writeMidi } from '../../src/midi/smf/index.ts';
+import { BESIDE_SPACING } from '../../src/render/framing.ts';
 import { DEFAULT_SETTINGS } from '../../src/sim/settings.ts';
 import { encodeShareHash } from '../../src/share/index.ts';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
@@ -43,6 +44,8 @@ interface Diag {
   lesson(): Lesson;
   lessonReport(): ReportNumbers | null;
   recorder(): { state: string; beatsLeft: number; startTime: number; take: { notes: number } | null; download: string | null };
+  pose(): number[] | null;
+  project(x: number, y: number, z: number): [number, number] | null;
 }
 interface FakeMidi {
   send(id: string, bytes: number[], timeStamp?: number): boolean;
@@ -128,6 +131,36 @@ describe('the lesson view (issue 5)', () => {
     expect((await lesson(page)).layout).toBe('ghost');
     await page.locator('.lesson-panel .panel-close').click();
     expect(await awaitedKeys(page), 'closing the lesson clears the mark').toEqual([]);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('in a narrow, portrait window the beside layout frames both puppets, and the single puppet again when the lesson closes', async () => {
+    const { page, context, errors } = await openApp(h, { hash: await lessonHash('wait'), viewport: { width: 390, height: 740 } });
+    await waitFor(page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.lesson().puppets === 2, 60_000, 'lesson view with two puppets');
+    await waitFor(page, () => window.__ayatsuri.pose() !== null, 30_000, 'a pose');
+    // The corners of each puppet as it hangs at rest (12 cm either side of the head, from the
+    // floor to above the head), the student's at the pose and the teacher's BESIDE_SPACING to
+    // its right (project() takes the student's coordinates). The framing fits the rest extent,
+    // as it does for one puppet.
+    const corners = (dx: number) =>
+      page.evaluate((shift) => {
+        const p = window.__ayatsuri.pose()!;
+        const out: ([number, number] | null)[] = [];
+        for (const x of [shift - 0.12, shift + 0.12]) for (const y of [0.05, p[9] + 0.1]) out.push(window.__ayatsuri.project(p[8] + x, y, p[10]));
+        return out;
+      }, dx);
+    const box = (await page.locator('#stage canvas').boundingBox())!;
+    const inside = (pts: ([number, number] | null)[]) => pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
+    expect(inside(await corners(0)), 'the student puppet in the picture').toBe(true);
+    expect(inside(await corners(BESIDE_SPACING)), 'the teacher puppet in the picture').toBe(true);
+    const wide = await corners(0);
+    await page.locator('.lesson-panel .panel-close').click();
+    await page.waitForTimeout(500);
+    const single = await corners(0);
+    // Alone, the puppet stands in the middle again and fills more of the narrow picture.
+    const span = (pts: ([number, number] | null)[]) => Math.abs(pts[2]![0] - pts[0]![0]);
+    expect(span(single), 'closer once the teacher has gone').toBeGreaterThan(1.2 * span(wide));
     expect(errors).toEqual([]);
     await context.close();
   });
