@@ -383,6 +383,7 @@ const CONTROL_CSS = `
 .ay-midi[data-state='requesting'] .ay-midi-status::before, .ay-midi[data-state='no-devices'] .ay-midi-status::before { background: #d9a75b; }
 .ay-midi[data-state='denied'] .ay-midi-status::before, .ay-midi[data-state='unsupported'] .ay-midi-status::before { background: #d0675f; }
 .ay-midi[data-state='denied'] .ay-midi-status, .ay-midi[data-state='unsupported'] .ay-midi-status { white-space: normal; }
+@media (max-width: 600px) { .ay-midi-status { white-space: normal; } }
 .ay-midi-select { font: inherit; color: #e8e9ef; background: #22252f; border: 1px solid #434759; border-radius: 6px; padding: 0.2em 0.4em; max-width: 16em; }
 .ay-midi-select[hidden], .ay-midi-connect[hidden] { display: none; }
 `;
