@@ -90,12 +90,17 @@ const COMPLIANCE_TABLE: readonly number[] = [
   1.000e-06, 7.499e-07, 5.623e-07, 4.217e-07, 3.162e-07, 2.371e-07, 1.778e-07, 1.334e-07, 1.000e-07, 7.499e-08, 5.623e-08, 4.217e-08, 3.162e-08, 2.371e-08, 1.778e-08, 1.334e-08, 1.000e-08,
 ];
 
-export function stiffnessToCompliance(stiffness: number): number {
-  const s = stiffness < 0 ? 0 : stiffness > 1 ? 1 : stiffness;
-  const x = s * (COMPLIANCE_TABLE.length - 1);
-  const i = Math.min(COMPLIANCE_TABLE.length - 2, Math.floor(x));
+/** A slider value 0 … 1 (clamped) read off `table`, evenly spaced over it, linearly between entries. */
+function fromTable(table: readonly number[], slider: number): number {
+  const s = slider < 0 ? 0 : slider > 1 ? 1 : slider;
+  const x = s * (table.length - 1);
+  const i = Math.min(table.length - 2, Math.floor(x));
   const f = x - i;
-  return COMPLIANCE_TABLE[i] + (COMPLIANCE_TABLE[i + 1] - COMPLIANCE_TABLE[i]) * f;
+  return table[i] + (table[i + 1] - table[i]) * f;
+}
+
+export function stiffnessToCompliance(stiffness: number): number {
+  return fromTable(COMPLIANCE_TABLE, stiffness);
 }
 
 /**
@@ -108,11 +113,7 @@ export function stiffnessToCompliance(stiffness: number): number {
 const DRAG_TABLE: readonly number[] = [0.03, 0.055, 0.1, 0.18, 0.3, 0.55, 1, 1.7, 3];
 
 export function settleToDamping(settle: number): number {
-  const s = settle < 0 ? 0 : settle > 1 ? 1 : settle;
-  const x = s * (DRAG_TABLE.length - 1);
-  const i = Math.min(DRAG_TABLE.length - 2, Math.floor(x));
-  const f = x - i;
-  return DRAG_TABLE[i] + (DRAG_TABLE[i + 1] - DRAG_TABLE[i]) * f;
+  return fromTable(DRAG_TABLE, settle);
 }
 
 /**
