@@ -19,3 +19,9 @@ export class Rng {
     this.s = seed >>> 0;
   }
 }
+
+/** The same generator as a function (fixtures, the floor texture): each call gives the next float in [0, 1). */
+export function seededRandom(seed: number): () => number {
+  const r = new Rng(seed);
+  return () => r.next();
+}

@@ -3,17 +3,7 @@
  * texture is the same everywhere and Node can test it. Randomness comes from a seeded generator.
  */
 
-/** A small seeded generator (mulberry32): the floor looks the same on every load. */
-export function seededRandom(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+import { seededRandom } from '../mapping/rng.ts';
 
 export interface WoodOptions {
   readonly size: number; // texture side, px (a power of two, for mipmaps)
