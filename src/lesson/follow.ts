@@ -249,10 +249,8 @@ export class WaitFollower {
     let g = this.modeValue === 'wait' ? this.cursor : this.firstGroupAtOrAfter(p - par.lateWindow);
     for (; g < this.groupCount && this.groupOnset[g] <= p + par.earlyWindow; g++) {
       if (this.groupDone[g] !== 0) continue;
-      let k = this.groupFirst[g];
-      const end = this.groupFirst[g + 1];
-      for (; k < end; k++) if (this.notePitch[k] === pitch && !(this.noteStruck[k] >= time - par.playWindow)) break;
-      if (k === end) continue;
+      const k = this.noteOf(g, pitch, time, -1);
+      if (k < 0) continue;
       this.noteStruck[k] = time;
       const reach = this.anchorWall + (this.groupOnset[g] - this.anchorPos) / this.rateValue;
       const error = time - reach;
