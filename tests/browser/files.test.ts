@@ -4,9 +4,8 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { writeMidi } from '../../src/midi/smf/index.ts';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
-import { dropFile, motion } from './page-helpers.ts';
+import { dropFile, motion, twoHandRun } from './page-helpers.ts';
 
 type V3 = [number, number, number];
 interface Diag {
@@ -29,15 +28,8 @@ afterAll(async () => {
 });
 
 
-function scale(): Uint8Array {
-  // Two hands: a right-hand run high up and left-hand single notes low down.
-  const notes = [];
-  for (let i = 0; i < 24; i++) {
-    notes.push({ track: 0, channel: 0, pitch: 72 + (i % 12), velocity: 100, start: i * 0.25, end: i * 0.25 + 0.2 });
-    if (i % 2 === 0) notes.push({ track: 1, channel: 1, pitch: 36 + (i % 7), velocity: 90, start: i * 0.25, end: i * 0.25 + 0.4 });
-  }
-  return writeMidi({ tracks: [{ name: 'Right hand' }, { name: 'Left hand' }], tempos: [{ time: 0, bpm: 120 }], notes });
-}
+// Two hands: a right-hand run high up and left-hand single notes low down, 6 s long.
+const scale = (): Uint8Array => twoHandRun(24, 0.25);
 
 describe('files and the demo (issue 4)', () => {
   it('dances the built-in demo on first open, with no input at all', async () => {

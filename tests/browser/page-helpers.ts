@@ -1,5 +1,6 @@
 /** Page-level helpers shared by the browser tests: a user's drop, and how much the puppet moves. */
 import type { Page } from 'playwright-core';
+import { writeMidi } from '../../src/midi/smf/index.ts';
 
 declare const window: Window & { __ayatsuri: { attach(name: string): [number, number, number] | null } };
 
@@ -31,4 +32,18 @@ export async function dropFile(page: Page, bytes: Uint8Array, name: string, type
     },
     [Array.from(bytes), name, type] as const,
   );
+}
+
+/**
+ * A two-hand .mid: `steps` right-hand notes running up an octave from C5, one every `step`
+ * seconds and 0.8 step long, and a low left-hand note (1.6 steps long) on every other one,
+ * on two tracks at 120 bpm.
+ */
+export function twoHandRun(steps: number, step: number): Uint8Array {
+  const notes = [];
+  for (let i = 0; i < steps; i++) {
+    notes.push({ track: 0, channel: 0, pitch: 72 + (i % 12), velocity: 100, start: i * step, end: i * step + 0.8 * step });
+    if (i % 2 === 0) notes.push({ track: 1, channel: 1, pitch: 36 + (i % 7), velocity: 90, start: i * step, end: i * step + 1.6 * step });
+  }
+  return writeMidi({ tracks: [{ name: 'Right hand' }, { name: 'Left hand' }], tempos: [{ time: 0, bpm: 120 }], notes });
 }

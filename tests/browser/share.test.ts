@@ -7,11 +7,10 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { BrowserContext, Page, Route } from 'playwright-core';
-import { writeMidi } from '../../src/midi/smf/index.ts';
 import { DEFAULT_SETTINGS } from '../../src/sim/settings.ts';
 import { encodeShareHash } from '../../src/share/index.ts';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
-import { dropFile, motion } from './page-helpers.ts';
+import { dropFile, motion, twoHandRun } from './page-helpers.ts';
 
 type V3 = [number, number, number];
 interface Camera {
@@ -43,15 +42,8 @@ afterAll(async () => {
 });
 
 
-function scale(): Uint8Array {
-  const notes = [];
-  // 24 s long, so the piece is still playing when the link is made and opened.
-  for (let i = 0; i < 48; i++) {
-    notes.push({ track: 0, channel: 0, pitch: 72 + (i % 12), velocity: 100, start: i * 0.5, end: i * 0.5 + 0.4 });
-    if (i % 2 === 0) notes.push({ track: 1, channel: 1, pitch: 36 + (i % 7), velocity: 90, start: i * 0.5, end: i * 0.5 + 0.8 });
-  }
-  return writeMidi({ tracks: [{ name: 'Right hand' }, { name: 'Left hand' }], tempos: [{ time: 0, bpm: 120 }], notes });
-}
+// 24 s long, so the piece is still playing when the link is made and opened.
+const scale = (): Uint8Array => twoHandRun(48, 0.5);
 
 /** The app opened anyway: the demo is loaded and playing, the puppet moves, defaults hold, no markup ran. */
 async function opensSafely(page: Page, errors: string[]): Promise<string[]> {
