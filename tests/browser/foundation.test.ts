@@ -7,6 +7,7 @@ import { resolve } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
 import { decodePng } from './png.ts';
+import { setSettle } from './page-helpers.ts';
 
 interface Diag {
   frames(): number;
@@ -139,9 +140,7 @@ describe('the stage in Chromium (issue 2)', () => {
     await waitFor(page, () => window.__ayatsuri?.poses() > 30 && document.querySelector('.tp-play[aria-label="Pause"]') !== null, 60_000, 'poses and demo');
     // Settle set high (the solver's damping, a setting of its own), then the demo paused: the
     // puppet comes to rest, so its own drift is small beside the flick.
-    await page.locator('#bar .settings summary').click();
-    await page.locator('#set-settle').fill('1');
-    await page.locator('#bar .settings summary').click();
+    await setSettle(page, 1);
     await waitFor(page, () => window.__ayatsuri.settings().settle === 1, 5_000, 'settle applied');
     await page.locator('.tp-play').click();
     await page.waitForTimeout(2500);

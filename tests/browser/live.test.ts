@@ -6,6 +6,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
+import { setSettle } from './page-helpers.ts';
 
 type V3 = [number, number, number];
 interface Diag {
@@ -35,9 +36,14 @@ afterAll(async () => {
 
 const KBD = { id: 'kbd-1', name: 'Test Keys 61' };
 
-/** The page is up; the built-in demo (which dances on open) is paused with its button, and the puppet has settled. */
-async function ready(page: Page): Promise<void> {
+/**
+ * The page is up; the built-in demo (which dances on open) is paused with its button, and the
+ * puppet hangs for 2.5 s. `settle`: first set the Settle setting to 1, so the puppet really
+ * comes to rest in that time (at the default it swings on after the demo, τ ≈ 16 s).
+ */
+async function ready(page: Page, settle = false): Promise<void> {
   await waitFor(page, () => window.__ayatsuri?.poses() > 20 && (window.__ayatsuri as unknown as { playing(): boolean }).playing(), 60_000, 'poses and demo');
+  if (settle) await setSettle(page, 1);
   await page.locator('.tp-play').click();
   await waitFor(page, () => !(window.__ayatsuri as unknown as { playing(): boolean }).playing(), 5_000, 'demo paused');
   await page.waitForTimeout(2500); // let the puppet settle on its strings
@@ -94,7 +100,9 @@ describe('live play moves the puppet (issue 3)', () => {
 
   it('an octave chord in the right hand spreads both arms far apart', async () => {
     const { page, context } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
-    await ready(page);
+    // At rest means at rest: one clean-clone run read the hands 0.31 m apart, still swinging
+    // from the demo, and an octave's spread hardly showed beside it.
+    await ready(page, true);
     await connect(page);
     /**
      * Widest horizontal distance between the hands over 1.2 s: the arms swing in and out
@@ -131,6 +139,7 @@ describe('live play moves the puppet (issue 3)', () => {
     const narrow = await third(79, 81); // a major second
     const octave = await third(79, 91); // §4.3.4: one octave opens to 180°
     const seen = `rest ${rest.toFixed(3)}, second ${narrow.toFixed(3)}, octave ${octave.toFixed(3)} m`;
+    console.log(seen);
     expect(octave - rest, seen).toBeGreaterThan(0.12);
     expect(octave, seen).toBeGreaterThan(narrow + 0.05);
     await context.close();

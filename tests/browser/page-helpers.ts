@@ -47,3 +47,10 @@ export function twoHandRun(steps: number, step: number): Uint8Array {
   }
   return writeMidi({ tracks: [{ name: 'Right hand' }, { name: 'Left hand' }], tempos: [{ time: 0, bpm: 120 }], notes });
 }
+
+/** Sets the Settle slider (the puppet's damping) through the settings panel, as a user would. */
+export async function setSettle(page: Page, value: number): Promise<void> {
+  await page.locator('#bar .settings summary').click();
+  await page.locator('#set-settle').fill(String(value));
+  await page.locator('#bar .settings summary').click();
+}
