@@ -20,7 +20,7 @@ export const INFO_RELEASE_SHIFT = 18;
  * decoder's hot loop holds two array bases instead of four:
  * `times[2i]` start and `times[2i+1]` end (seconds, converted while decoding);
  * `nodes[2i]` the packed info and `nodes[2i+1]` the FIFO link to the next open note of the
- * same (channel, pitch), valid only while a later one is queued.
+ * same (channel, pitch) that is still queued, -1 when none (written at the note-on).
  */
 export class NoteStore {
   times: Float64Array;
