@@ -397,17 +397,30 @@ function assemble(h: Header, pass: Pass, store: NoteStore): MidiFile {
     }
   }
 
-  const pedals: MidiPedal[] = [];
+  // Pedal events are most of them (a pianist's right foot): counted first, so their list is
+  // made at its size instead of grown.
+  const data = events.data;
+  const secs = events.sec;
+  const trackOf = events.track;
+  const count = events.count;
+  let pedalCount = 0;
+  for (let k = 0; k < count; k++) if (data[k] >>> EV_SHIFT === EV_PEDAL) pedalCount++;
+  const pedals: MidiPedal[] = new Array<MidiPedal>(pedalCount);
   const programs: MidiProgram[] = [];
   const timeSignatures: MidiTimeSignature[] = [];
   const keySignatures: MidiKeySignature[] = [];
-  for (let k = 0; k < events.count; k++) {
-    const kind = events.data[k] >>> EV_SHIFT;
-    const v = events.data[k] & EV_PAYLOAD;
-    const time = events.sec[k];
-    const track = events.track[k];
-    if (kind === EV_PEDAL) pedals.push({ time, track, channel: v >> 1, down: (v & 1) === 1 });
-    else if (kind === EV_PROGRAM) programs.push({ time, track, channel: v >> 7, program: v & 0x7f });
+  let np = 0;
+  for (let k = 0; k < count; k++) {
+    const d = data[k];
+    const kind = d >>> EV_SHIFT;
+    const v = d & EV_PAYLOAD;
+    if (kind === EV_PEDAL) {
+      pedals[np++] = { time: secs[k], track: trackOf[k], channel: v >> 1, down: (v & 1) === 1 };
+      continue;
+    }
+    const time = secs[k];
+    const track = trackOf[k];
+    if (kind === EV_PROGRAM) programs.push({ time, track, channel: v >> 7, program: v & 0x7f });
     else if (kind === EV_TIME_SIGNATURE) timeSignatures.push({ time, tick: events.tick[k], numerator: v >> 3, denominator: 1 << (v & 7) });
     else if (kind === EV_KEY_SIGNATURE) keySignatures.push({ time, key: (v >> 1) - 7, minor: (v & 1) === 1 });
     else if (kind === EV_TEMPO && h.ppq === 0) tempos.push({ time, bpm: 60e6 / v, tick: events.tick[k] });
