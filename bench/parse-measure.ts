@@ -64,8 +64,8 @@ function rotating(parse: (b: Uint8Array) => unknown, files: readonly Uint8Array[
   return () => parse(files[k++ % files.length]);
 }
 
-/** A third parser to time beside the race (Node only: @tonejs/midi), up to `maxNotes`. */
-export interface Extra {
+/** Another peer, raced against ours in a process of its own (Node only: @tonejs/midi), up to `maxNotes`. */
+export interface Peer {
   readonly name: string;
   readonly maxNotes: number;
   count(bytes: Uint8Array): number;
@@ -77,41 +77,34 @@ export interface Measured {
   readonly lines: string[];
 }
 
+/** The seeded two-hand piece of `n` notes, and a check that our parser reads all of it. */
+function piece(n: number): Uint8Array {
+  const bytes = writeMidi(generatePiece(n, 1));
+  const ours = parseMidi(bytes);
+  if (!ours.ok || ours.file.notes.count !== n) throw new Error(`bench parse: our parser read ${ours.ok ? ours.file.notes.count : ours.error.message} notes of ${n}`);
+  return bytes;
+}
+
 /**
- * Every size, ours against midi-file; `extra` also times another parser and the two extra
- * cases (eight 2k files in turn, 20k notes in one track). Figures are named without the
- * `parse.` prefix's environment part, e.g. `ratio_vs_midi_file.2k`.
+ * Every size, ours against midi-file; `extraCases` adds two more (eight 2k files in turn,
+ * 20k notes in one track). Figures are named without the `parse.` prefix's environment
+ * part, e.g. `ratio_vs_midi_file.2k`.
  */
-export function measureParse(extra: Extra | null, only: string | null = null): Measured {
+export function measureParse(extraCases: boolean, only: string | null = null): Measured {
   const out: Record<string, number> = {};
   const lines: string[] = [];
   for (const [label, n, rounds] of SIZES) {
     if (only !== null && only !== label) continue;
-    const bytes = writeMidi(generatePiece(n, 1));
-    const ours = parseMidi(bytes);
-    if (!ours.ok || ours.file.notes.count !== n) throw new Error(`bench parse: our parser read ${ours.ok ? ours.file.notes.count : ours.error.message} notes of ${n}`);
-    const withExtra = extra !== null && n <= extra.maxNotes;
-    if (withExtra && extra.count(bytes) !== n) throw new Error(`bench parse: ${extra.name} read ${extra.count(bytes)} notes of ${n}`);
+    const bytes = piece(n);
     const [oursMs, mfMs] = race([() => parseMidi(bytes), () => midiFileParse(bytes)], rounds);
     out[`ms.${label}`] = oursMs;
     out[`midi_file_ms.${label}`] = mfMs;
     out[`ratio_vs_midi_file.${label}`] = mfMs / oursMs;
     out[`us_per_note.${label}`] = (oursMs * 1000) / n;
     out[`midi_file_us_per_note.${label}`] = (mfMs * 1000) / n;
-    let line = `${label.padStart(4)} notes (${(bytes.length / 1024).toFixed(0)} KiB): ours ${oursMs.toFixed(3)} ms (${((oursMs * 1000) / n).toFixed(3)} µs/note)`;
-    line += ` | midi-file ${mfMs.toFixed(3)} ms (${((mfMs * 1000) / n).toFixed(3)} µs/note), ×${(mfMs / oursMs).toFixed(2)}`;
-    if (withExtra) {
-      // Alone, after the race: its garbage (a lot) is not collected on the others' time.
-      const xMs = race([() => extra.parse(bytes)], 2)[0];
-      out[`${extra.name}_ms.${label}`] = xMs;
-      out[`ratio_vs_${extra.name}.${label}`] = xMs / oursMs;
-      line += ` | ${extra.name} ${xMs.toFixed(3)} ms, ×${(xMs / oursMs).toFixed(2)}`;
-    } else if (extra !== null) {
-      line += ` | ${extra.name} skipped over ${extra.maxNotes} notes`;
-    }
-    lines.push(line);
+    lines.push(`${label.padStart(4)} notes (${(bytes.length / 1024).toFixed(0)} KiB): ours ${oursMs.toFixed(3)} ms (${((oursMs * 1000) / n).toFixed(3)} µs/note) | midi-file ${mfMs.toFixed(3)} ms (${((mfMs * 1000) / n).toFixed(3)} µs/note), ×${(mfMs / oursMs).toFixed(2)}`);
   }
-  if (extra === null || only !== null) return { figures: out, lines };
+  if (!extraCases || only !== null) return { figures: out, lines };
   // Eight 2k pieces in turn: a small file parsed over and over is partly learned by the
   // branch predictor (ours more than midi-file, whose cost is allocation).
   const files = Array.from({ length: ROTATE_FILES }, (_, i) => writeMidi(generatePiece(2_000, i + 1)));
@@ -126,6 +119,25 @@ export function measureParse(extra: Extra | null, only: string | null = null): M
   out['ratio_vs_midi_file.20k_one_track'] = oneMf / oneMs;
   out['us_per_note.20k_one_track'] = (oneMs * 1000) / 20_000;
   lines.push(` 20k notes in one track: ours ${oneMs.toFixed(3)} ms | midi-file ${oneMf.toFixed(3)} ms, ×${(oneMf / oneMs).toFixed(2)}`);
+  return { figures: out, lines };
+}
+
+/** Ours against `peer` at every size it can take (figures `<name>_ms.*`, `ratio_vs_<name>.*`). */
+export function measurePeer(peer: Peer): Measured {
+  const out: Record<string, number> = {};
+  const lines: string[] = [];
+  for (const [label, n] of SIZES) {
+    if (n > peer.maxNotes) {
+      lines.push(`${label.padStart(4)} notes: ${peer.name} skipped over ${peer.maxNotes} notes`);
+      continue;
+    }
+    const bytes = piece(n);
+    if (peer.count(bytes) !== n) throw new Error(`bench parse: ${peer.name} read ${peer.count(bytes)} notes of ${n}`);
+    const [oursMs, peerMs] = race([() => parseMidi(bytes), () => peer.parse(bytes)], 2);
+    out[`${peer.name}_ms.${label}`] = peerMs;
+    out[`ratio_vs_${peer.name}.${label}`] = peerMs / oursMs;
+    lines.push(`${label.padStart(4)} notes: ours ${oursMs.toFixed(3)} ms | ${peer.name} ${peerMs.toFixed(3)} ms, ×${(peerMs / oursMs).toFixed(2)}`);
+  }
   return { figures: out, lines };
 }
 

@@ -3,4 +3,4 @@ import { firstTouchUsPerPage, measureParse, type Measured } from './parse-measur
 
 declare const globalThis: { ayatsuriParseBench?: () => Measured & { pageUs: number } };
 
-globalThis.ayatsuriParseBench = () => ({ ...measureParse(null), pageUs: firstTouchUsPerPage() });
+globalThis.ayatsuriParseBench = () => ({ ...measureParse(false), pageUs: firstTouchUsPerPage() });

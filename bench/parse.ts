@@ -1,8 +1,9 @@
 /**
  * `npm run bench` (issue 4 item 3): MIDI file parse time, ours against midi-file (and
- * @tonejs/midi), measured in the same process on the same bytes: seeded two-hand pieces of
+ * @tonejs/midi), each race in one process on the same bytes: seeded two-hand pieces of
  * 2k, 20k and 200k notes written by our writer (tests/fixtures/midi/generate.ts). The race
- * itself (warm-up, ≥ 50 ms batches, ABBA order, medians) is in bench/parse-measure.ts.
+ * itself (warm-up, ≥ 50 ms batches, ABBA order, medians) is in bench/parse-measure.ts; the
+ * Node processes are bench/parse-child.ts, which loads only the two parsers it races.
  *
  * What each side does:
  * - midi-file: bytes → one object per event (delta ticks; no note pairing, no seconds).
@@ -28,28 +29,15 @@
  *    on our fresh tables (see docs/smf.md "Measured").
  */
 import { spawnSync } from 'node:child_process';
-import { createRequire } from 'node:module';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { build } from 'vite';
 import { CHROMIUM, CHROMIUM_ARGS } from '../tests/browser/harness.ts';
-import { firstTouchUsPerPage, measureParse, type Measured } from './parse-measure.ts';
-
-// @tonejs/midi ships CommonJS for Node; its named export is not visible to an ES import there.
-const { Midi } = createRequire(import.meta.url)('@tonejs/midi') as typeof import('@tonejs/midi');
+import type { Measured } from './parse-measure.ts';
 
 /** glibc keeps freed memory (see the header); other C libraries ignore the variable. */
 const RESIDENT_MALLOC = 'glibc.malloc.trim_threshold=268435456:glibc.malloc.top_pad=16777216:glibc.malloc.mmap_threshold=33554432';
-const CHILD_FLAG = '--measure';
-
-const TONEJS = {
-  name: 'tonejs',
-  // Its note pairing is quadratic (≈ 40 s for 200k notes): measured only up to this.
-  maxNotes: 20_000,
-  count: (bytes: Uint8Array) => new Midi(bytes).tracks.reduce((a, t) => a + t.notes.length, 0),
-  parse: (bytes: Uint8Array) => new Midi(bytes),
-};
 
 /** Prefixes every figure with `prefix` and prints the lines. */
 function report(prefix: string, m: Measured, out: Record<string, number>): void {
@@ -57,14 +45,17 @@ function report(prefix: string, m: Measured, out: Record<string, number>): void 
   for (const [k, v] of Object.entries(m.figures)) out[prefix + k] = v;
 }
 
-/** Runs the race in a fresh Node process (`malloc`: GLIBC_TUNABLES, or null for the defaults). */
-function inChild(malloc: string | null, tone: boolean): Measured & { pageUs: number } {
-  const here = fileURLToPath(import.meta.url);
+/**
+ * Runs one race in a fresh Node process (bench/parse-child.ts: `mode` is the peer, `extra`
+ * adds the two extra cases) with `malloc` as GLIBC_TUNABLES, or glibc's defaults for null.
+ */
+function inChild(malloc: string | null, mode: 'midi-file' | 'tonejs', extra = false): Measured & { pageUs: number } {
+  const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
   const env = { ...process.env };
   if (malloc === null) delete env.GLIBC_TUNABLES;
   else env.GLIBC_TUNABLES = malloc;
-  const r = spawnSync(process.execPath, ['--import', 'tsx', here, CHILD_FLAG, tone ? 'tone' : 'plain'], {
-    cwd: resolve(dirname(here), '..'),
+  const r = spawnSync(process.execPath, ['--import', 'tsx', resolve(root, 'bench/parse-child.ts'), mode, ...(extra ? ['extra'] : [])], {
+    cwd: root,
     env,
     encoding: 'utf8',
     stdio: ['ignore', 'pipe', 'inherit'],
@@ -106,10 +97,12 @@ export async function run(): Promise<Record<string, number>> {
   console.log('MIDI parse: ms per file, median of ≥ 50 ms batches, batches alternating (ABBA).');
   console.log('midi-file: bytes → events. ours: bytes → paired notes in seconds (own table) + tempo map + pedals + warnings.');
   console.log('Node, glibc keeping freed memory (see bench/parse.ts):');
-  const kept = inChild(RESIDENT_MALLOC, true);
+  const kept = inChild(RESIDENT_MALLOC, 'midi-file', true);
   report('parse.', kept, out);
+  console.log('Node, glibc keeping freed memory, against @tonejs/midi (a process of its own, see bench/parse-child.ts):');
+  report('parse.', inChild(RESIDENT_MALLOC, 'tonejs'), out);
   console.log("Node, glibc's defaults (freed memory goes back to the system and is faulted in again):");
-  const plain = inChild(null, false);
+  const plain = inChild(null, 'midi-file');
   report('parse.default_malloc.', plain, out);
   out['parse.first_touch_us_per_page'] = plain.pageUs;
   console.log(`  first write to a fresh 4 KiB page: ${plain.pageUs.toFixed(2)} µs here (a desktop: 0.1–0.5 µs)`);
@@ -121,9 +114,6 @@ export async function run(): Promise<Record<string, number>> {
   return out;
 }
 
-if (process.argv[2] === CHILD_FLAG) {
-  const m = measureParse(process.argv[3] === 'tone' ? TONEJS : null, process.env.PARSE_ONLY ?? null);
-  console.log(JSON.stringify({ ...m, pageUs: firstTouchUsPerPage() }));
-} else if (import.meta.url === `file://${process.argv[1]}`) {
+if (import.meta.url === `file://${process.argv[1]}`) {
   console.log(await run());
 }
