@@ -38,6 +38,9 @@ import { KEY_DIRECTION, KEY_DISTANCE, type Theatre, buildTheatre } from './theat
 
 export type { CameraState } from './framing.ts';
 
+/** The largest share of the canvas's height setTopInset() keeps the puppet out of. */
+export const MAX_TOP_INSET = 0.45;
+
 export interface StageOptions {
   /** Upper bound on devicePixelRatio (default 2): a 3× phone screen would triple the fill cost. */
   readonly maxPixelRatio?: number;
@@ -124,6 +127,10 @@ export class Stage {
   private disposed = false;
   /** Reframe on resize until the user or setCamera has chosen a view. */
   private autoFrame = true;
+  /** CSS px at the canvas's top that the control bar covers (setTopInset). */
+  private topInset = 0;
+  /** The canvas width, height and inset the camera's projection was last set for. */
+  private readonly projected = [0, 0, -1];
   private readonly resizeObserver: ResizeObserver | null;
   private readonly raycaster = new Raycaster();
   private readonly hits: Intersection<Object3D>[] = [];
@@ -289,11 +296,41 @@ export class Stage {
     if (this.renderer.getPixelRatio() !== ratio) this.renderer.setPixelRatio(ratio);
     const size = this.renderer.getSize(new Vector2());
     if (size.x !== w || size.y !== h) this.renderer.setSize(w, h, false);
-    if (this.camera.aspect !== w / h) {
-      this.camera.aspect = w / h;
-      this.camera.updateProjectionMatrix();
-      if (this.autoFrame) this.frame();
-    }
+    if (this.applyProjection(w, h) && this.autoFrame) this.frame();
+  }
+
+  /**
+   * How much of the canvas's top the app's control bar covers, in CSS px (the bar floats over
+   * the stage). The picture is then framed in the part below it: the camera's frustum is that
+   * part's, extended upward over the covered strip, so the theatre still fills the whole
+   * canvas while the puppet, its strings and its control are framed where they can be seen.
+   * At most MAX_TOP_INSET of the height is given up, so a very short window still shows a
+   * puppet of a useful size (its control may then reach under the bar).
+   */
+  setTopInset(px: number): void {
+    const v = Number.isFinite(px) && px > 0 ? Math.round(px) : 0;
+    if (v === this.topInset) return;
+    this.topInset = v;
+    const w = this.container.clientWidth;
+    const h = this.container.clientHeight;
+    if (w > 0 && h > 0 && this.applyProjection(w, h) && this.autoFrame) this.frame();
+  }
+
+  /** Sets the camera's aspect and view offset for a w × h canvas; true when they changed. */
+  private applyProjection(w: number, h: number): boolean {
+    const inset = Math.min(this.topInset, Math.floor(h * MAX_TOP_INSET));
+    const p = this.projected;
+    if (p[0] === w && p[1] === h && p[2] === inset) return false;
+    p[0] = w;
+    p[1] = h;
+    p[2] = inset;
+    const visible = h - inset;
+    this.camera.aspect = w / visible;
+    // The frame the framing fits (w × visible) sits at the bottom of the canvas (w × h).
+    if (inset > 0) this.camera.setViewOffset(w, visible, 0, -inset, w, h);
+    else this.camera.clearViewOffset();
+    this.camera.updateProjectionMatrix();
+    return true;
   }
 
   /**

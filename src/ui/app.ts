@@ -97,6 +97,7 @@ export class App {
         this.stage.canvas.addEventListener('pointerdown', (e) => this.nudgeAt(e), { capture: true });
         window.addEventListener('pointerup', () => this.stage?.setOrbitEnabled(true));
         window.addEventListener('pointercancel', () => this.stage?.setOrbitEnabled(true));
+        this.followBar();
       } catch (err) {
         this.stage = null;
         this.showNoWebGL(err instanceof Error ? err.message : String(err));
@@ -119,6 +120,25 @@ export class App {
       if (e.key === '`' && !isTyping(e.target)) this.stats.toggle();
     });
     requestAnimationFrame(this.frame);
+  }
+
+  /**
+   * The control bar floats over the stage's top; when it grows (it wraps into several rows in
+   * a narrow window) the stage frames the puppet below it rather than behind it.
+   */
+  private followBar(): void {
+    const update = (): void => {
+      const bar = this.els.bar.getBoundingClientRect();
+      const stage = this.els.stage.getBoundingClientRect();
+      this.stage?.setTopInset(bar.bottom - stage.top);
+    };
+    if (typeof ResizeObserver !== 'undefined') {
+      const ro = new ResizeObserver(update);
+      ro.observe(this.els.bar);
+      ro.observe(this.els.stage);
+    }
+    window.addEventListener('resize', update);
+    update();
   }
 
   private showNoWebGL(reason: string): void {

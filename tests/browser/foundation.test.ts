@@ -8,6 +8,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
 import { decodePng } from './png.ts';
 import { setSettle } from './page-helpers.ts';
+import { POSE_BODIES_OFFSET, POSE_CONTROL_OFFSET } from '../../src/physics/layout.ts';
 
 interface Diag {
   frames(): number;
@@ -132,6 +133,45 @@ describe('the stage in Chromium (issue 2)', () => {
     await page.setViewportSize({ width: 640, height: 480 });
     await waitFor(page, () => Math.abs(document.querySelector('#stage canvas')!.getBoundingClientRect().width - 640) < 2, 10_000, 'resize');
     expect(w0).toBeGreaterThan(700);
+    await context.close();
+  });
+
+  it('frames the puppet below the control bar, which floats over the stage and wraps in narrow windows', async () => {
+    const { page, context, errors } = await openApp(h, { viewport: { width: 390, height: 740 } });
+    await waitFor(page, () => window.__ayatsuri?.pose() !== null && window.__ayatsuri.frames() > 3, 60_000, 'a pose');
+    // Where the bar ends, the canvas's height, and where the control (the wooden cross the
+    // strings hang from) and the first body are drawn, all in canvas pixels.
+    const look = () =>
+      page.evaluate(([control, body]) => {
+        const p = window.__ayatsuri.pose()!;
+        const canvas = document.querySelector('#stage canvas')!.getBoundingClientRect();
+        return {
+          bar: document.getElementById('bar')!.getBoundingClientRect().bottom - canvas.top,
+          height: canvas.height,
+          control: window.__ayatsuri.project(p[control], p[control + 1], p[control + 2]),
+          body: window.__ayatsuri.project(p[body], p[body + 1], p[body + 2]),
+        };
+      }, [POSE_CONTROL_OFFSET, POSE_BODIES_OFFSET] as const);
+    const at = async (width: number, height: number) => {
+      await page.setViewportSize({ width, height });
+      await page.waitForFunction((w) => Math.abs(document.querySelector('#stage canvas')!.getBoundingClientRect().width - w) < 2, width, { timeout: 10_000 });
+      await page.waitForTimeout(600);
+      return look();
+    };
+    // A phone held upright: the bar wraps into five rows, a third of the stage.
+    const tall = await look();
+    expect(tall.bar, 'the bar covers the top of the stage').toBeGreaterThan(0.3 * tall.height);
+    expect(tall.control![1], 'the control is drawn below the bar').toBeGreaterThan(tall.bar);
+    expect(tall.body![1]).toBeLessThan(tall.height);
+    // A desktop window: one or two rows of bar, the control below them too.
+    const wide = await at(1280, 720);
+    expect(wide.control![1]).toBeGreaterThan(wide.bar);
+    // A phone on its side: the bar would cover most of the short stage. At most 45 % of the
+    // height is given up, so the control may reach under the bar, but the puppet is below it.
+    const short = await at(740, 390);
+    expect(short.body![1], 'the puppet is drawn below the bar').toBeGreaterThan(short.bar);
+    expect(short.body![1]).toBeLessThan(short.height);
+    expect(errors).toEqual([]);
     await context.close();
   });
 
