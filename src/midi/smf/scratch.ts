@@ -21,7 +21,7 @@
 export const FAST_BYTES = 1 << 21;
 /** Notes the scratch store holds (24 bytes each: 6 MiB). */
 export const FAST_NOTES = 1 << 18;
-/** One FIFO queue per (channel, pitch): head at [key], tail at [QUEUES + key]. */
+/** One FIFO queue per (channel, pitch): head at [key], tail (queues of two or more) at [QUEUES + key]. */
 export const QUEUES = 16 * 128;
 
 export const SCRATCH_IN = new Uint8Array(FAST_BYTES);

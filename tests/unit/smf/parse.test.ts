@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { parseMidi } from '../../../src/midi/smf/parse.ts';
+import { useScratch } from '../../../src/midi/smf/scratch.ts';
 import { DRUM_CHANNEL, isDrumNote, type MidiFile, noteList } from '../../../src/midi/smf/types.ts';
 import { writeMidi } from '../../../src/midi/smf/write.ts';
 import {
@@ -164,6 +165,36 @@ describe('channel messages (issue 4 item 1)', () => {
     const f = parsed(smf(header(0, 1, 10), track([[...ev(0, 0x90, 60, 50), ...ev(10, 0x90, 60, 90), ...ev(10, 0x80, 60, 1), ...ev(10, 0x80, 60, 2)]])));
     const n = noteList(f.notes);
     expect(n.map((x) => [x.velocity, x.start, x.end, x.releaseVelocity])).toEqual([[50, 0, at(20, 10), 1], [90, at(10, 10), at(30, 10), 2]]);
+  });
+
+  it('keeps first-in-first-out order in queues of three, after a queue empties, at All Notes Off and at the track end', () => {
+    // One key (C4), struck again and again while it sounds: the parser's queue for it grows to
+    // three, empties, grows again (its old tail must not be reused), is cut by All Notes Off
+    // (CC 123) and is left open at the End of Track. Velocities name the notes.
+    const on = (dt: number, v: number) => ev(dt, 0x90, 60, v);
+    const off = (dt: number, r: number) => ev(dt, 0x80, 60, r);
+    const bytes = smf(header(0, 1, 10), track([[
+      ...on(0, 1), ...on(1, 2), ...off(1, 31), ...off(1, 32), // A 0–2, B 1–3: the queue empties
+      ...on(1, 3), ...on(1, 4), ...on(1, 5), ...off(1, 33), ...off(1, 34), ...off(1, 35), // C 4–7, D 5–8, E 6–9
+      ...on(1, 6), ...on(1, 7), ...on(1, 8), ...ev(1, 0xb0, 123, 0), // F, G, H end at 13
+      ...on(1, 9), ...on(1, 10), ...on(1, 11), // I, J, K: closed at the track's end (20)
+    ], endOfTrack(4)], false));
+    const expected = [
+      [1, 0, 2, 31], [2, 1, 3, 32], [3, 4, 7, 33], [4, 5, 8, 34], [5, 6, 9, 35],
+      [6, 10, 13, 64], [7, 11, 13, 64], [8, 12, 13, 64], [9, 14, 20, 64], [10, 15, 20, 64], [11, 16, 20, 64],
+    ];
+    // Times back in ticks (float rounding aside): what pairing decides is which on meets which off.
+    const tick = (sec: number) => Math.round(sec / at(1, 10));
+    for (const scratch of [true, false]) {
+      useScratch(scratch);
+      try {
+        const f = parsed(bytes);
+        expect(noteList(f.notes).map((x) => [x.velocity, tick(x.start), tick(x.end), x.releaseVelocity]), scratch ? 'fast path' : 'general path').toEqual(expected);
+        expect(f.warnings.join('\n')).toMatch(/3 note\(s\) never turned off/);
+      } finally {
+        useScratch(true);
+      }
+    }
   });
 
   it('closes notes never turned off at the end of their track, with a warning naming them', () => {
