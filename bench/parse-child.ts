@@ -1,15 +1,19 @@
 /**
  * One measuring process of bench/parse.ts: `tsx bench/parse-child.ts MODE` prints one line of
- * JSON (figures, lines, pageUs). It imports only the race and the parsers of its mode, so
- * each race runs in a process that holds nothing but the two parsers it compares:
- * - `midi-file [extra]`: ours against midi-file at every size (`extra`: and the two extra cases);
- * - `tonejs`: ours against @tonejs/midi. Kept out of the midi-file race because merely
- *   loading @tonejs/midi there made our parser slower in that race: over 8 runs of each,
- *   interleaved, the 2k ratio's median was ×2.28 with it loaded and ×2.65 without (midi-file's
- *   own time barely moved). We did not find why inside V8; the bench should not depend on it.
+ * JSON (figures, lines, and for the midi-file race pageUs). It imports only the race and the
+ * parsers of its mode, so no race shares its process with another peer (or with vite and
+ * playwright, which the parent loads):
+ * - `midi-file [extra]`: ours against midi-file at every size (`extra`: and the two extra
+ *   cases); nothing else is loaded.
+ * - `tonejs`: @tonejs/midi timed alone (it loads midi-file itself). Kept out of the midi-file
+ *   race because merely loading @tonejs/midi there made our parser slower in that race: over
+ *   8 runs of each, interleaved, the 2k ratio's median was ×2.28 with it loaded and ×2.65
+ *   without (midi-file's own time barely moved). We did not find why inside V8; the bench
+ *   should not depend on it.
+ * PARSE_ONLY=2k (or 20k, 200k) limits either mode to one size.
  */
 import { createRequire } from 'node:module';
-import { firstTouchUsPerPage, measureParse, measurePeer, type Measured, type Peer } from './parse-measure.ts';
+import { firstTouchUsPerPage, measureParse, measurePeer, type Peer } from './parse-measure.ts';
 
 function tonejs(): Peer {
   // @tonejs/midi ships CommonJS for Node; its named export is not visible to an ES import there.
@@ -24,8 +28,7 @@ function tonejs(): Peer {
 }
 
 const mode = process.argv[2];
-let m: Measured;
-if (mode === 'midi-file') m = measureParse(process.argv[3] === 'extra', process.env.PARSE_ONLY ?? null);
-else if (mode === 'tonejs') m = measurePeer(tonejs());
+const only = process.env.PARSE_ONLY ?? null;
+if (mode === 'midi-file') console.log(JSON.stringify({ ...measureParse(process.argv[3] === 'extra', only), pageUs: firstTouchUsPerPage() }));
+else if (mode === 'tonejs') console.log(JSON.stringify(measurePeer(tonejs(), only)));
 else throw new Error(`bench/parse-child.ts: unknown mode ${mode ?? '(none)'} (midi-file or tonejs)`);
-console.log(JSON.stringify({ ...m, pageUs: firstTouchUsPerPage() }));

@@ -122,21 +122,23 @@ export function measureParse(extraCases: boolean, only: string | null = null): M
   return { figures: out, lines };
 }
 
-/** Ours against `peer` at every size it can take (figures `<name>_ms.*`, `ratio_vs_<name>.*`). */
-export function measurePeer(peer: Peer): Measured {
+/**
+ * `peer` alone at every size it can take (figures `<name>_ms.*`): its ratio to ours is made
+ * with ours from the midi-file race (bench/parse.ts), since its garbage would be collected on
+ * our time in a shared race.
+ */
+export function measurePeer(peer: Peer, only: string | null = null): Measured {
   const out: Record<string, number> = {};
   const lines: string[] = [];
   for (const [label, n] of SIZES) {
+    if (only !== null && only !== label) continue;
     if (n > peer.maxNotes) {
       lines.push(`${label.padStart(4)} notes: ${peer.name} skipped over ${peer.maxNotes} notes`);
       continue;
     }
     const bytes = piece(n);
     if (peer.count(bytes) !== n) throw new Error(`bench parse: ${peer.name} read ${peer.count(bytes)} notes of ${n}`);
-    const [oursMs, peerMs] = race([() => parseMidi(bytes), () => peer.parse(bytes)], 2);
-    out[`${peer.name}_ms.${label}`] = peerMs;
-    out[`ratio_vs_${peer.name}.${label}`] = peerMs / oursMs;
-    lines.push(`${label.padStart(4)} notes: ours ${oursMs.toFixed(3)} ms | ${peer.name} ${peerMs.toFixed(3)} ms, ×${(peerMs / oursMs).toFixed(2)}`);
+    out[`${peer.name}_ms.${label}`] = race([() => peer.parse(bytes)], 2)[0];
   }
   return { figures: out, lines };
 }

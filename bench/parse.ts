@@ -1,9 +1,10 @@
 /**
- * `npm run bench` (issue 4 item 3): MIDI file parse time, ours against midi-file (and
- * @tonejs/midi), each race in one process on the same bytes: seeded two-hand pieces of
- * 2k, 20k and 200k notes written by our writer (tests/fixtures/midi/generate.ts). The race
- * itself (warm-up, ≥ 50 ms batches, ABBA order, medians) is in bench/parse-measure.ts; the
- * Node processes are bench/parse-child.ts, which loads only the two parsers it races.
+ * `npm run bench` (issue 4 item 3): MIDI file parse time, ours against midi-file raced in one
+ * process on the same bytes (and @tonejs/midi, timed alone in another): seeded two-hand
+ * pieces of 2k, 20k and 200k notes written by our writer (tests/fixtures/midi/generate.ts).
+ * The race itself (warm-up, ≥ 50 ms batches, ABBA order, medians) is in
+ * bench/parse-measure.ts; the Node processes are bench/parse-child.ts, which loads only the
+ * parsers of its race.
  *
  * What each side does:
  * - midi-file: bytes → one object per event (delta ticks; no note pairing, no seconds).
@@ -49,7 +50,7 @@ function report(prefix: string, m: Measured, out: Record<string, number>): void 
  * Runs one race in a fresh Node process (bench/parse-child.ts: `mode` is the peer, `extra`
  * adds the two extra cases) with `malloc` as GLIBC_TUNABLES, or glibc's defaults for null.
  */
-function inChild(malloc: string | null, mode: 'midi-file' | 'tonejs', extra = false): Measured & { pageUs: number } {
+function inChild(malloc: string | null, mode: 'midi-file' | 'tonejs', extra = false): Measured & { pageUs?: number } {
   const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
   const env = { ...process.env };
   if (malloc === null) delete env.GLIBC_TUNABLES;
@@ -63,7 +64,7 @@ function inChild(malloc: string | null, mode: 'midi-file' | 'tonejs', extra = fa
   });
   const last = (r.stdout ?? '').trim().split('\n').pop() ?? '';
   if (r.status !== 0 || !last.startsWith('{')) throw new Error(`bench parse: the measuring process failed (${r.status}): ${r.error?.message ?? last}`);
-  return JSON.parse(last) as Measured & { pageUs: number };
+  return JSON.parse(last) as Measured & { pageUs?: number };
 }
 
 /** The same race in headless Chromium: bench/parse-page.ts bundled by vite, run on about:blank. */
@@ -99,13 +100,21 @@ export async function run(): Promise<Record<string, number>> {
   console.log('Node, glibc keeping freed memory (see bench/parse.ts):');
   const kept = inChild(RESIDENT_MALLOC, 'midi-file', true);
   report('parse.', kept, out);
-  console.log('Node, glibc keeping freed memory, against @tonejs/midi (a process of its own, see bench/parse-child.ts):');
-  report('parse.', inChild(RESIDENT_MALLOC, 'tonejs'), out);
+  console.log('@tonejs/midi, timed alone in a process of its own (bench/parse-child.ts), against ours above:');
+  const tone = inChild(RESIDENT_MALLOC, 'tonejs');
+  report('parse.', tone, out);
+  for (const [k, ms] of Object.entries(tone.figures)) {
+    const label = k.slice(k.indexOf('.') + 1);
+    const ours = kept.figures[`ms.${label}`];
+    out[`parse.ratio_vs_tonejs.${label}`] = ms / ours;
+    console.log(`${label.padStart(4)} notes: tonejs ${ms.toFixed(3)} ms, ×${(ms / ours).toFixed(2)} ours`);
+  }
   console.log("Node, glibc's defaults (freed memory goes back to the system and is faulted in again):");
   const plain = inChild(null, 'midi-file');
   report('parse.default_malloc.', plain, out);
-  out['parse.first_touch_us_per_page'] = plain.pageUs;
-  console.log(`  first write to a fresh 4 KiB page: ${plain.pageUs.toFixed(2)} µs here (a desktop: 0.1–0.5 µs)`);
+  const pageUs = plain.pageUs ?? NaN;
+  out['parse.first_touch_us_per_page'] = pageUs;
+  console.log(`  first write to a fresh 4 KiB page: ${pageUs.toFixed(2)} µs here (a desktop: 0.1–0.5 µs)`);
   console.log('Headless Chromium (the app\'s runtime):');
   const web = await inChromium();
   report('parse.chromium.', web, out);

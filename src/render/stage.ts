@@ -308,6 +308,7 @@ export class Stage {
    * puppet of a useful size (its control may then reach under the bar).
    */
   setTopInset(px: number): void {
+    if (this.disposed) return;
     const v = Number.isFinite(px) && px > 0 ? Math.round(px) : 0;
     if (v === this.topInset) return;
     this.topInset = v;
@@ -330,6 +331,9 @@ export class Stage {
     if (inset > 0) this.camera.setViewOffset(w, visible, 0, -inset, w, h);
     else this.camera.clearViewOffset();
     this.camera.updateProjectionMatrix();
+    // OrbitControls sizes a pan step from the fov and the canvas height, but the fov now
+    // spans only the visible part: scale it back so the stage stays under the pointer.
+    this.controls.panSpeed = h / visible;
     return true;
   }
 

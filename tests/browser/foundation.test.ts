@@ -140,7 +140,9 @@ describe('the stage in Chromium (issue 2)', () => {
     const { page, context, errors } = await openApp(h, { viewport: { width: 390, height: 740 } });
     await waitFor(page, () => window.__ayatsuri?.pose() !== null && window.__ayatsuri.frames() > 3, 60_000, 'a pose');
     // Where the bar ends, the canvas's height, and where the control (the wooden cross the
-    // strings hang from) and the first body are drawn, all in canvas pixels.
+    // strings hang from) and the first body are drawn, all in canvas pixels. The control is
+    // taken where it rests, above the stage centre at its height (it never moves up or down;
+    // its sway would only blur the margin), which is what the framing fits.
     const look = () =>
       page.evaluate(([control, body]) => {
         const p = window.__ayatsuri.pose()!;
@@ -148,7 +150,7 @@ describe('the stage in Chromium (issue 2)', () => {
         return {
           bar: document.getElementById('bar')!.getBoundingClientRect().bottom - canvas.top,
           height: canvas.height,
-          control: window.__ayatsuri.project(p[control], p[control + 1], p[control + 2]),
+          control: window.__ayatsuri.project(0, p[control + 1], 0),
           body: window.__ayatsuri.project(p[body], p[body + 1], p[body + 2]),
         };
       }, [POSE_CONTROL_OFFSET, POSE_BODIES_OFFSET] as const);
