@@ -168,10 +168,12 @@ describe('the stage in Chromium (issue 2)', () => {
     // A desktop window: one or two rows of bar, the control below them too.
     const wide = await at(1280, 720);
     expect(wide.control![1]).toBeGreaterThan(wide.bar);
-    // A phone on its side: the bar would cover most of the short stage. At most 45 % of the
-    // height is given up, so the control may reach under the bar, but the puppet is below it.
+    // A phone on its side: the bar and the piano are made compact, so that the stage below the
+    // bar keeps at least 40 % of the window (at full size they left it 25 %), and the whole
+    // puppet, control included, is drawn there.
     const short = await at(740, 390);
-    expect(short.body![1], 'the puppet is drawn below the bar').toBeGreaterThan(short.bar);
+    expect(short.height - short.bar, 'the stage below the bar').toBeGreaterThan(0.4 * 390);
+    expect(short.control![1], 'the control is drawn below the bar').toBeGreaterThan(short.bar);
     expect(short.body![1]).toBeLessThan(short.height);
     expect(errors).toEqual([]);
     await context.close();
