@@ -3,6 +3,7 @@
  * control writes through one `onChange` with a partial DanceSettings; values shown are
  * always the sanitised ones.
  */
+import { glyphDrawn } from './glyph.ts';
 import { noteName } from './notes.ts';
 import { SPLIT_MAX, SPLIT_MIN, type DanceSettings } from '../sim/settings.ts';
 
@@ -34,7 +35,9 @@ export class ControlBar {
 
   constructor(container: HTMLElement, initial: DanceSettings, private readonly handlers: BarHandlers) {
     this.root = container;
-    const brand = el('div', { class: 'brand', title: 'Ayatsuri (操り): to work the strings' }, '操 Ayatsuri');
+    const brand = el('div', { class: 'brand', title: 'Ayatsuri (操り): to work the strings' }, 'Ayatsuri');
+    // 操 ("to work the strings") only where a font draws it, never as a missing-glyph box.
+    if (glyphDrawn('操', `600 40px ${getComputedStyle(container).fontFamily || 'sans-serif'}`)) brand.prepend(el('span', { lang: 'ja' }, '操'), ' ');
     this.midiSlot = el('div', { class: 'slot slot-midi' });
     this.fileSlot = el('div', { class: 'slot slot-file' });
 

@@ -41,6 +41,25 @@ describe('the stage in Chromium (issue 2)', () => {
     expect(p1 - p0, 'pose frames keep arriving from the worker').toBeGreaterThan(10);
     expect(await page.evaluate(() => window.__ayatsuri.bodyCount())).toBe(12);
 
+    // The brand shows 操 only where a font draws it: never the empty box of a missing glyph
+    // (this machine has no CJK font). Drawn or not is read from pixels: the character against
+    // a private-use code point that no font has.
+    const brand = await page.evaluate(() => {
+      const el = document.querySelector('#bar .brand')!;
+      const g = document.createElement('canvas').getContext('2d', { willReadFrequently: true })!;
+      g.canvas.width = g.canvas.height = 64;
+      const ink = (s: string) => {
+        g.clearRect(0, 0, 64, 64);
+        g.font = `600 40px ${getComputedStyle(el).fontFamily}`;
+        g.textBaseline = 'middle';
+        g.fillText(s, 4, 32);
+        return Array.from(g.getImageData(0, 0, 64, 64).data).join();
+      };
+      return { text: el.textContent ?? '', drawn: ink('操') !== ink(String.fromCodePoint(0x10fffd)) };
+    });
+    expect(brand.text.includes('操'), `brand "${brand.text}"`).toBe(brand.drawn);
+    expect(brand.text).toMatch(/Ayatsuri$/);
+
     // Pause the demo that dances on open so the picture and the pose read agree.
     await waitFor(page, () => document.querySelector('.tp-play[aria-label="Pause"]') !== null, 30_000, 'demo playing');
     await page.locator('.tp-play').click();
