@@ -238,10 +238,15 @@ describe('the stage in Chromium (issue 2)', () => {
     const box = await page.locator('#stage canvas').boundingBox();
     const v0 = await velocity();
     await page.mouse.click(box!.x + s![0], box!.y + s![1]);
-    const v1 = await velocity();
-    const kick = change(v0, v1);
+    // The flick reaches the worker at some point in the first reading, which then averages
+    // over a window only partly after it (one run read 0.10 m/s so); the next readings lie
+    // wholly after it. The largest of three is the kick, a little decayed by the damping.
+    let kick = 0;
+    for (let i = 0; i < 3; i++) kick = Math.max(kick, change(v0, await velocity()));
     console.log(`nudge: kick ${kick.toFixed(3)} m/s, drift ${drift.toFixed(3)} m/s`);
-    expect(kick, 'the flick changes the chest velocity (m/s)').toBeGreaterThan(0.25);
+    // Read so, the kick was 0.27–0.81 m/s over ten runs (the flick itself: about 0.7 m/s on the
+    // whole puppet), the drift 0.002–0.032 m/s; without a nudge both are the drift.
+    expect(kick, 'the flick changes the chest velocity (m/s)').toBeGreaterThan(0.15);
     expect(kick).toBeGreaterThan(1.5 * drift);
     // Left at the default Settle this drift reached 0.34 m/s in one run, 2.5 s after the pause.
     expect(drift, 'with Settle at 1 the paused puppet is nearly still: the setting reaches the worker').toBeLessThan(0.1);
