@@ -124,7 +124,9 @@ export class App {
 
   /**
    * The control bar floats over the stage's top; when it grows (it wraps into several rows in
-   * a narrow window) the stage frames the puppet below it rather than behind it.
+   * a narrow window) the stage frames the puppet below it rather than behind it. Both start
+   * at the top of the same grid, so only the bar's size changes the inset (the stage follows
+   * its own size); without ResizeObserver, window resizes stand in.
    */
   private followBar(): void {
     const update = (): void => {
@@ -132,12 +134,8 @@ export class App {
       const stage = this.els.stage.getBoundingClientRect();
       this.stage?.setTopInset(bar.bottom - stage.top);
     };
-    if (typeof ResizeObserver !== 'undefined') {
-      const ro = new ResizeObserver(update);
-      ro.observe(this.els.bar);
-      ro.observe(this.els.stage);
-    }
-    window.addEventListener('resize', update);
+    if (typeof ResizeObserver !== 'undefined') new ResizeObserver(update).observe(this.els.bar);
+    else window.addEventListener('resize', update);
     update();
   }
 
