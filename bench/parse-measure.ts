@@ -64,7 +64,7 @@ function rotating(parse: (b: Uint8Array) => unknown, files: readonly Uint8Array[
   return () => parse(files[k++ % files.length]);
 }
 
-/** Another peer, raced against ours in a process of its own (Node only: @tonejs/midi), up to `maxNotes`. */
+/** Another peer, timed alone in a process of its own (Node only: @tonejs/midi), up to `maxNotes`. */
 export interface Peer {
   readonly name: string;
   readonly maxNotes: number;
