@@ -32,6 +32,7 @@ export class ControlBar {
   private readonly stiffness: HTMLInputElement;
   private readonly settle: HTMLInputElement;
   private readonly sway: HTMLInputElement;
+  private readonly more: HTMLButtonElement;
 
   constructor(container: HTMLElement, initial: DanceSettings, private readonly handlers: BarHandlers) {
     this.root = container;
@@ -84,8 +85,27 @@ export class ControlBar {
     const statsBtn = el('button', { type: 'button', id: 'toggle-stats', title: 'Show frame rate and latency (` key)' }, 'Stats');
     statsBtn.addEventListener('click', () => handlers.onToggleStats());
 
-    container.append(brand, this.midiSlot, this.fileSlot, settings, statsBtn);
+    // In a narrow or short window (a phone) the bar would wrap into rows that cover a third of
+    // the stage: it opens folded to the play and sound buttons, and this button unfolds it.
+    // Elsewhere the button is not shown and the fold changes nothing (app.css).
+    // A disclosure button (aria-expanded says which way); its three dots are drawn by CSS, so
+    // no font can turn them into a missing-glyph box.
+    const more = el('button', { type: 'button', class: 'bar-more', 'aria-expanded': 'false', 'aria-controls': container.id, 'aria-label': 'All controls', title: 'Show all the controls' });
+    more.addEventListener('click', () => this.setFolded(!container.classList.contains('folded')));
+    this.more = more;
+    container.classList.add('folded');
+    container.append(brand, this.midiSlot, this.fileSlot, settings, statsBtn, more);
     this.show(initial);
+  }
+
+  /**
+   * Folds the bar to its play and sound buttons (`true`) or shows every control. Only a
+   * narrow or short window shows the fold (app.css); elsewhere every control is always shown.
+   */
+  setFolded(folded: boolean): void {
+    this.root.classList.toggle('folded', folded);
+    this.more.setAttribute('aria-expanded', String(!folded));
+    this.more.title = folded ? 'Show all the controls' : 'Fold the controls away';
   }
 
   /** Reflect settings (after sanitising, a share link, or a keyboard shortcut). */

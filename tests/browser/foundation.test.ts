@@ -155,7 +155,7 @@ describe('the stage in Chromium (issue 2)', () => {
     await context.close();
   });
 
-  it('frames the puppet below the control bar, which floats over the stage and wraps in narrow windows', async () => {
+  it('folds the control bar on a phone, and frames the puppet below the bar, folded or not', async () => {
     const { page, context, errors } = await openApp(h, { viewport: { width: 390, height: 740 } });
     await waitFor(page, () => window.__ayatsuri?.pose() !== null && window.__ayatsuri.frames() > 3, 60_000, 'a pose');
     // Where the bar ends, the canvas's height, and where the control (the wooden cross the
@@ -173,25 +173,52 @@ describe('the stage in Chromium (issue 2)', () => {
           body: window.__ayatsuri.project(p[body], p[body + 1], p[body + 2]),
         };
       }, [POSE_CONTROL_OFFSET, POSE_BODIES_OFFSET] as const);
+    const settle = () => page.waitForTimeout(600);
     const at = async (width: number, height: number) => {
       await page.setViewportSize({ width, height });
       await page.waitForFunction((w) => Math.abs(document.querySelector('#stage canvas')!.getBoundingClientRect().width - w) < 2, width, { timeout: 10_000 });
-      await page.waitForTimeout(600);
+      await settle();
       return look();
     };
-    // A phone held upright: the bar wraps into five rows, a third of the stage.
+    const more = page.locator('#bar .bar-more');
+    const open = page.locator('#bar .tp-open');
+    // A phone held upright: the bar opens folded to one row (play/pause, the sound button and
+    // the button that unfolds it), and the puppet is framed below it.
+    const folded = await look();
+    expect(folded.bar, 'the folded bar is one row').toBeLessThan(0.1 * folded.height);
+    expect(await page.locator('#bar .tp-play').isVisible(), 'play/pause stays in the folded bar').toBe(true);
+    expect(await open.isVisible(), 'Open .mid is folded away').toBe(false);
+    expect(await more.getAttribute('aria-expanded')).toBe('false');
+    expect(folded.control![1], 'the control is drawn below the folded bar').toBeGreaterThan(folded.bar);
+    expect(folded.body![1]).toBeLessThan(folded.height);
+    // Unfolded, it wraps into rows that cover a third of the stage, and the framing follows.
+    await more.click();
+    await settle();
     const tall = await look();
-    expect(tall.bar, 'the bar covers the top of the stage').toBeGreaterThan(0.3 * tall.height);
-    expect(tall.control![1], 'the control is drawn below the bar').toBeGreaterThan(tall.bar);
+    expect(await more.getAttribute('aria-expanded')).toBe('true');
+    expect(await open.isVisible(), 'Open .mid is back').toBe(true);
+    expect(tall.bar, 'the unfolded bar covers the top of the stage').toBeGreaterThan(0.3 * tall.height);
+    expect(tall.control![1], 'the control is drawn below the unfolded bar').toBeGreaterThan(tall.bar);
     expect(tall.body![1]).toBeLessThan(tall.height);
-    // A desktop window: one or two rows of bar, the control below them too.
+    await more.click();
+    await settle();
+    expect((await look()).bar, 'folded again').toBeLessThan(0.1 * folded.height);
+    // A desktop window: nothing folds (no button, every control shown, folded or not), and
+    // the control is below the bar's one or two rows.
     const wide = await at(1280, 720);
+    expect(await more.isVisible(), 'no fold button on a desktop').toBe(false);
+    expect(await open.isVisible(), 'every control on a desktop').toBe(true);
     expect(wide.control![1]).toBeGreaterThan(wide.bar);
-    // A phone on its side: the bar and the piano are made compact, so that the stage below the
-    // bar keeps at least 40 % of the window (at full size they left it 25 %), and the whole
-    // puppet, control included, is drawn there.
-    const short = await at(740, 390);
-    expect(short.height - short.bar, 'the stage below the bar').toBeGreaterThan(0.4 * 390);
+    // A phone on its side folds too; unfolded, the bar and the piano are compact, so that the
+    // stage below the bar keeps at least 40 % of the window (at full size they left it 25 %),
+    // and the whole puppet, control included, is drawn there.
+    const side = await at(740, 390);
+    expect(await more.isVisible()).toBe(true);
+    expect(side.bar, 'folded on its side').toBeLessThan(0.15 * 390);
+    await more.click();
+    await settle();
+    const short = await look();
+    expect(short.height - short.bar, 'the stage below the unfolded bar').toBeGreaterThan(0.4 * 390);
     expect(short.control![1], 'the control is drawn below the bar').toBeGreaterThan(short.bar);
     expect(short.body![1]).toBeLessThan(short.height);
     expect(errors).toEqual([]);
