@@ -200,9 +200,17 @@ describe('the stage in Chromium (issue 2)', () => {
     expect(tall.bar, 'the unfolded bar covers the top of the stage').toBeGreaterThan(0.3 * tall.height);
     expect(tall.control![1], 'the control is drawn below the unfolded bar').toBeGreaterThan(tall.bar);
     expect(tall.body![1]).toBeLessThan(tall.height);
+    // A take being recorded keeps its button and count in the folded bar, so it can be stopped.
+    const rec = page.locator('#bar .rec-button');
+    await rec.click();
     await more.click();
     await settle();
     expect((await look()).bar, 'folded again').toBeLessThan(0.1 * folded.height);
+    expect(await rec.isVisible(), 'Record stays while recording').toBe(true);
+    expect(await page.locator('#bar .rec-status').isVisible(), 'and its count').toBe(true);
+    await rec.click();
+    await page.waitForFunction(() => !document.querySelector('#bar .rec-button')!.classList.contains('recording'));
+    expect(await rec.isVisible(), 'folded away once stopped').toBe(false);
     // A desktop window: nothing folds (no button, every control shown, folded or not), and
     // the control is below the bar's one or two rows.
     const wide = await at(1280, 720);
