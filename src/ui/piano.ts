@@ -135,6 +135,38 @@ export function chooseRange(widthPx: number): [number, number] {
   return [DEFAULT_RANGE[0], DEFAULT_RANGE[1]];
 }
 
+/**
+ * Below this many pixels per white key for C2–C6 in one row (a phone held upright: 13 px
+ * at 390 px, too narrow for a fingertip), the piano shows its four octaves in two rows.
+ */
+export const TWO_ROWS_BELOW_WHITE_PX = 20;
+/**
+ * The two rows, top to bottom: C4–C6 (the right hand's part at the default split) above
+ * C2–B3 (the left hand's), as the two manuals of an organ. 26 px white keys at 390 px.
+ */
+export const TWO_ROWS: readonly (readonly [number, number])[] = [
+  [60, 84],
+  [36, 59],
+];
+
+/** The rows for `widthPx`, top to bottom: one row (chooseRange), or TWO_ROWS when it is too narrow. */
+export function chooseRows(widthPx: number): [number, number][] {
+  const oneRow = pianoLayout(DEFAULT_RANGE[0], DEFAULT_RANGE[1]).whiteCount;
+  // A width of 0 is a piano not laid out yet: one row until it is.
+  if (widthPx <= 0 || widthPx / oneRow >= TWO_ROWS_BELOW_WHITE_PX) return [chooseRange(widthPx)];
+  return TWO_ROWS.map(([lo, hi]) => [lo, hi]);
+}
+
+/**
+ * hitTest over rows stacked top to bottom in equal heights: `y` (a fraction of the whole
+ * height) picks the row, and the depth within it sets the velocity.
+ */
+export function hitTestRows(rows: readonly PianoLayout[], x: number, y: number, out: PianoHit): boolean {
+  if (!(y >= 0 && y <= 1) || rows.length === 0) return false;
+  const k = Math.min(rows.length - 1, Math.floor(y * rows.length));
+  return hitTest(rows[k], x, y * rows.length - k, out);
+}
+
 // ---------------------------------------------------------------------------
 // The element
 
@@ -153,6 +185,8 @@ const CSS = `
   touch-action: none; user-select: none; -webkit-user-select: none; -webkit-touch-callout: none; overflow: hidden; cursor: pointer;
   container-type: inline-size; }
 .ay-piano-keys { position: absolute; inset: 4px 2px 0 2px; }
+.ay-piano[data-rows='2'] { height: var(--ay-piano-height-two-rows, 196px); }
+.ay-piano-row { position: absolute; left: 0; right: 0; }
 .ay-key { position: absolute; top: 0; box-sizing: border-box; display: flex; flex-direction: column; justify-content: flex-end; align-items: center;
   font: 600 10px/1.15 system-ui, sans-serif; pointer-events: none; }
 .ay-white { height: 100%; background: linear-gradient(#b9b7b0, #d6d4cc 12%, #d6d4cc 88%, #c2c0b8); border: 1px solid #121318; border-top: 0; border-radius: 0 0 4px 4px; color: #5a5c66; padding-bottom: 5px; }
@@ -173,6 +207,7 @@ const CSS = `
 .ay-piano-split { position: absolute; top: 0; bottom: 0; width: 0; border-left: 2px solid #d9a75b; z-index: 2; pointer-events: none; margin-left: 1px; }
 .ay-piano-split.is-tracked { border-left-style: dashed; transition: left 0.35s ease-out; }
 .ay-piano-split[hidden] { display: none; }
+.ay-piano-split.at-row-start .ay-piano-split-tag { left: 0; border-radius: 0 0 4px 0; }
 .ay-piano-split-tag { position: absolute; top: 0; left: -14px; width: 28px; text-align: center; font: 700 9px/14px system-ui, sans-serif;
   color: #121318; background: #d9a75b; border-radius: 0 0 4px 4px; letter-spacing: 0.08em; }
 `;
@@ -200,7 +235,9 @@ export class Piano {
   readonly element: HTMLDivElement;
   private readonly keysEl: HTMLDivElement;
   private readonly splitEl: HTMLDivElement;
-  private layout: PianoLayout;
+  /** Top to bottom: one row, or two on a narrow screen (chooseRows). */
+  private rows: PianoLayout[];
+  private rowEls: HTMLDivElement[] = [];
   private readonly auto: boolean;
   private readonly keyEls: (HTMLElement | null)[] = new Array<HTMLElement | null>(128).fill(null);
   private readonly hintEls: (HTMLElement | null)[] = new Array<HTMLElement | null>(128).fill(null);
@@ -230,8 +267,7 @@ export class Piano {
     this.showNames = options.showOctaveNames ?? true;
     const range = options.range ?? 'auto';
     this.auto = range === 'auto';
-    const [lo, hi] = range === 'auto' ? chooseRange(container.clientWidth) : range;
-    this.layout = pianoLayout(lo, hi);
+    this.rows = (range === 'auto' ? chooseRows(container.clientWidth) : [range]).map(([lo, hi]) => pianoLayout(lo, hi));
 
     this.element = document.createElement('div');
     this.element.className = 'ay-piano';
@@ -245,7 +281,6 @@ export class Piano {
     tag.className = 'ay-piano-split-tag';
     tag.textContent = 'L R';
     this.splitEl.append(tag);
-    this.keysEl.append(this.splitEl);
     this.element.append(this.keysEl);
     container.append(this.element);
     this.build();
@@ -263,9 +298,20 @@ export class Piano {
     }
   }
 
-  /** Lowest and highest notes shown now. */
+  /** Lowest and highest notes shown now (over every row). */
   get range(): [number, number] {
-    return [this.layout.low, this.layout.high];
+    let lo = 127;
+    let hi = 0;
+    for (const r of this.rows) {
+      lo = Math.min(lo, r.low);
+      hi = Math.max(hi, r.high);
+    }
+    return [lo, hi];
+  }
+
+  /** How many rows of keys are shown (2 on a narrow screen). */
+  get rowCount(): number {
+    return this.rows.length;
   }
 
   /** Light or darken a key for a source (the app calls it for every note event it sees). */
@@ -358,7 +404,7 @@ export class Piano {
   /** Print the computer-key hints (call again after an octave change), or none. */
   setKeyLabels(labelFor: ((note: number) => string | null) | null): void {
     this.labelFor = labelFor;
-    for (let n = this.layout.low; n <= this.layout.high; n++) {
+    for (let n = 0; n < 128; n++) {
       const h = this.hintEls[n];
       if (h !== null) h.textContent = labelFor?.(n) ?? '';
     }
@@ -366,11 +412,7 @@ export class Piano {
 
   /** Show another range (fixed from now on). */
   setRange(low: number, high: number): void {
-    const next = pianoLayout(low, high);
-    if (next.low === this.layout.low && next.high === this.layout.high) return;
-    this.releasePointers();
-    this.layout = next;
-    this.build();
+    this.show([[low, high]]);
   }
 
   /** End every note this piano's pointers hold (e.g. when the app pauses). */
@@ -396,20 +438,44 @@ export class Piano {
   }
 
   private fit(): void {
-    const [lo, hi] = chooseRange(this.element.clientWidth);
-    if (lo === this.layout.low && hi === this.layout.high) return;
+    this.show(chooseRows(this.element.clientWidth));
+  }
+
+  /** Shows these rows (top to bottom), rebuilding the keys only if they differ from the rows shown. */
+  private show(ranges: readonly (readonly [number, number])[]): void {
+    const next = ranges.map(([lo, hi]) => pianoLayout(lo, hi));
+    const same = next.length === this.rows.length && next.every((r, i) => r.low === this.rows[i].low && r.high === this.rows[i].high);
+    if (same) return;
     this.releasePointers();
-    this.layout = pianoLayout(lo, hi);
+    this.rows = next;
     this.build();
   }
 
   private build(): void {
-    const L = this.layout;
     for (let n = 0; n < 128; n++) {
-      this.keyEls[n]?.remove();
       this.keyEls[n] = null;
       this.hintEls[n] = null;
     }
+    for (const r of this.rowEls) r.remove();
+    this.splitEl.remove();
+    const count = this.rows.length;
+    this.rowEls = this.rows.map((L, i) => {
+      const row = document.createElement('div');
+      row.className = 'ay-piano-row';
+      // Equal heights, as hitTestRows assumes; 4 px between rows.
+      row.style.top = `${(100 * i) / count}%`;
+      row.style.height = i === count - 1 ? `${100 / count}%` : `calc(${100 / count}% - 4px)`;
+      this.keysEl.append(row);
+      this.buildRow(L, row);
+      return row;
+    });
+    this.element.dataset.rows = String(count);
+    const [lo, hi] = this.range;
+    this.element.setAttribute('aria-label', `On-screen piano, ${noteName(lo)} to ${noteName(hi)}${count > 1 ? `, in ${count} rows` : ''}`);
+    this.placeSplit();
+  }
+
+  private buildRow(L: PianoLayout, rowEl: HTMLDivElement): void {
     const pct = 100 / L.whiteCount;
     const make = (n: number): void => {
       const black = isBlackKey(n);
@@ -432,13 +498,11 @@ export class Piano {
       this.keyEls[n] = k;
       this.hintEls[n] = hint;
       this.shown[n] = SHOW_NONE;
-      this.keysEl.insertBefore(k, this.splitEl);
+      rowEl.append(k);
     };
     for (let i = 0; i < L.whites.length; i++) make(L.whites[i]);
     for (let i = 0; i < L.blacks.length; i++) make(L.blacks[i]);
     for (let n = L.low; n <= L.high; n++) this.refresh(n);
-    this.element.setAttribute('aria-label', `On-screen piano, ${noteName(L.low)} to ${noteName(L.high)}`);
-    this.placeSplit();
   }
 
   private refresh(note: number): void {
@@ -454,15 +518,22 @@ export class Piano {
 
   private placeSplit(): void {
     const n = this.splitNote;
-    const L = this.layout;
-    if (n === null || !(n > L.low && n <= L.high)) {
+    // The row that holds the note; the boundary below the piano's lowest note is not shown
+    // (but the one below the first note of an upper row is: that row's left edge).
+    const lowest = this.range[0];
+    const k = n === null || !(n > lowest) ? -1 : this.rows.findIndex((r) => n >= r.low && n <= r.high);
+    if (n === null || k < 0) {
       this.splitEl.hidden = true;
       return;
     }
+    const L = this.rows[k];
+    if (this.splitEl.parentElement !== this.rowEls[k]) this.rowEls[k].append(this.splitEl);
     this.splitEl.hidden = false;
     // The boundary below `note`: a white key's left edge, a black key's centre.
     const x = isBlackKey(n) ? L.left[n] + L.width[n] / 2 : L.left[n];
     this.splitEl.style.left = `${(x / L.whiteCount) * 100}%`;
+    // At a row's left edge (a split at the first note of the upper row) the tag hangs inward.
+    this.splitEl.classList.toggle('at-row-start', x === 0);
     this.splitEl.classList.toggle('is-tracked', this.splitTracked);
     this.splitEl.title = `Split at ${noteName(n)}: lower notes are the left hand${this.splitTracked ? ' (following the hands)' : ''}`;
   }
@@ -470,7 +541,7 @@ export class Piano {
   private locate(e: PointerEvent): boolean {
     const r = this.rect ?? this.keysEl.getBoundingClientRect();
     if (r.width <= 0 || r.height <= 0) return false;
-    return hitTest(this.layout, (e.clientX - r.left) / r.width, (e.clientY - r.top) / r.height, this.hit);
+    return hitTestRows(this.rows, (e.clientX - r.left) / r.width, (e.clientY - r.top) / r.height, this.hit);
   }
 
   private startNote(note: number, rawVelocity: number, time: number): void {

@@ -189,6 +189,38 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('on a phone held upright, the on-screen piano shows its four octaves in two rows of wider keys, and both rows play', async () => {
+    const { page, context, errors } = await openApp(h, { viewport: { width: 390, height: 740 } });
+    await ready(page);
+    expect(await page.locator('.ay-piano').getAttribute('data-rows')).toBe('2');
+    expect(await page.locator('.ay-piano').getAttribute('aria-label')).toBe('On-screen piano, C2 to C6, in 2 rows');
+    const c4 = (await page.locator('[data-note="60"]').boundingBox())!;
+    const c2 = (await page.locator('[data-note="36"]').boundingBox())!;
+    // In one row the 29 white keys would be 13 px wide here.
+    expect(c4.width, 'a white key of the upper row').toBeGreaterThan(24);
+    expect(c2.width, 'a white key of the lower row').toBeGreaterThan(24);
+    expect(c4.y + c4.height, 'C4 starts the upper row').toBeLessThanOrEqual(c2.y + 1);
+    // A press near the front of C5 (upper row) and of C2 (lower row): each lights its own key
+    // and goes to the dance.
+    for (const note of [72, 36]) {
+      const key = page.locator(`[data-note="${note}"]`);
+      const box = (await key.boundingBox())!;
+      const sent = await page.evaluate(() => window.__ayatsuri.eventsSent());
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height * 0.85);
+      await page.mouse.down();
+      await page.waitForFunction((n) => document.querySelector(`[data-note="${n}"]`)?.getAttribute('data-on') === 'live', note, { timeout: 5_000 });
+      await page.waitForFunction((before) => window.__ayatsuri.eventsSent() > before, sent, { timeout: 5_000 });
+      expect(await page.locator('.ay-key[data-on]').count(), `only key ${note} is lit`).toBe(1);
+      await page.mouse.up();
+      await waitFor(page, () => document.querySelector('.ay-key[data-on]') === null, 5_000, 'released');
+    }
+    // A wider window goes back to one row.
+    await page.setViewportSize({ width: 1000, height: 700 });
+    await page.waitForFunction(() => document.querySelector('.ay-piano')?.getAttribute('data-rows') === '1', null, { timeout: 10_000 });
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('does not play notes while typing in a form field', async () => {
     const { page, context } = await openApp(h);
     await ready(page);

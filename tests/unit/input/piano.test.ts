@@ -2,8 +2,10 @@ import { describe, expect, it } from 'vitest';
 import {
   BLACK_KEY_LENGTH,
   chooseRange,
+  chooseRows,
   DEFAULT_RANGE,
   hitTest,
+  hitTestRows,
   isBlackKey,
   LOUDEST_STRIKE,
   noteName,
@@ -119,6 +121,65 @@ describe('chooseRange (fitting the width)', () => {
     for (const w of [200, 360, 800, 1000, 1280, 2560]) {
       const [lo, hi] = chooseRange(w);
       expect(lo <= 60 && hi >= 60).toBe(true);
+    }
+  });
+});
+
+describe('chooseRows (a phone held upright gets two rows)', () => {
+  it('splits C2–C6 into two rows of fingertip-wide keys when one row would be too narrow', () => {
+    for (const w of [320, 360, 390, 414]) {
+      const rows = chooseRows(w);
+      expect(rows.length, `${w} px`).toBe(2);
+      const [upper, lower] = rows;
+      // Four octaves in all, the high notes on top, no note left out or shown twice.
+      expect(lower[0]).toBe(DEFAULT_RANGE[0]);
+      expect(upper[1]).toBe(DEFAULT_RANGE[1]);
+      expect(lower[1] + 1).toBe(upper[0]);
+      // Middle C starts the upper row: the default split (§4.1.2) falls between the rows.
+      expect(upper[0]).toBe(60);
+      for (const [lo, hi] of rows) expect(w / pianoLayout(lo, hi).whiteCount, `${w} px`).toBeGreaterThanOrEqual(w === 320 ? 21 : 24);
+      // In one row the same keys would be half as wide.
+      expect(w / pianoLayout(DEFAULT_RANGE[0], DEFAULT_RANGE[1]).whiteCount).toBeLessThan(15);
+    }
+  });
+
+  it('keeps one row wherever its keys are wide enough, and before the piano is laid out', () => {
+    for (const w of [0, 600, 740, 800, 1280, 2560]) {
+      const rows = chooseRows(w);
+      expect(rows, `${w} px`).toEqual([chooseRange(w)]);
+    }
+  });
+});
+
+describe('hitTestRows (two rows, top to bottom)', () => {
+  const rows = chooseRows(390).map(([lo, hi]) => pianoLayout(lo, hi));
+  const note = (x: number, y: number): number | null => (hitTestRows(rows, x, y, hit) ? hit.note : null);
+  it('finds the upper row in the top half and the lower row in the bottom half', () => {
+    const half = 0.5 / rows[0].whiteCount;
+    expect(note(half, 0.45)).toBe(60); // C4, the upper row's first white key, near its front
+    expect(note(half / (rows[1].whiteCount / rows[0].whiteCount), 0.95)).toBe(36); // C2
+    expect(note(1 - 0.5 / rows[0].whiteCount, 0.45)).toBe(84); // C6
+    expect(note(1 - 0.5 / rows[1].whiteCount, 0.95)).toBe(59); // B3
+    // A black key in the back part of the lower row.
+    const L = rows[1];
+    expect(note((L.left[37] + L.width[37] / 2) / L.whiteCount, 0.5 + 0.5 * 0.3)).toBe(37);
+  });
+
+  it('takes the velocity from the depth within the row that was struck', () => {
+    const x = 0.5 / rows[0].whiteCount;
+    hitTestRows(rows, x, 0.02, hit);
+    const backOfUpper = hit.rawVelocity;
+    hitTestRows(rows, x, 0.49, hit);
+    const frontOfUpper = hit.rawVelocity;
+    hitTestRows(rows, x, 0.51, hit);
+    const backOfLower = hit.rawVelocity;
+    expect(frontOfUpper).toBeGreaterThan(backOfUpper + 60);
+    expect(backOfLower).toBeLessThan(frontOfUpper - 60);
+  });
+
+  it('finds nothing off the keyboard', () => {
+    for (const [x, y] of [[-0.01, 0.3], [1, 0.3], [0.5, -0.01], [0.5, 1.01], [Number.NaN, 0.3], [0.5, Number.NaN]]) {
+      expect(hitTestRows(rows, x, y, hit), `${x}, ${y}`).toBe(false);
     }
   });
 });
