@@ -158,8 +158,9 @@ describe('the lesson view (issue 5)', () => {
     await page.locator('.lesson-panel .panel-close').click();
     await page.waitForTimeout(500);
     const single = await corners(0);
-    // Alone, the puppet stands in the middle again and is framed closer (about 1.2× here, below
-    // the folded control bar; without reframing the span would stay the same).
+    // Alone, the puppet stands in the middle again and is framed closer (about 1.15× here,
+    // between the folded control bar and the two-row piano; without reframing the span would
+    // stay the same).
     const span = (pts: ([number, number] | null)[]) => Math.abs(pts[2]![0] - pts[0]![0]);
     expect(span(single), 'closer once the teacher has gone').toBeGreaterThan(1.08 * span(wide));
     expect(errors).toEqual([]);
