@@ -26,9 +26,7 @@ const playback = attachPlayback(app, inputs, sound, { demo: false });
 
 // Issue 5: lesson view, recording, share links (docs/lesson-ui.md).
 const panels = need('panels');
-const lessonSlot = document.createElement('div');
-lessonSlot.className = 'slot slot-lesson';
-app.bar.root.append(lessonSlot);
+const lessonSlot = app.bar.lessonSlot;
 const lesson = new LessonView(app, playback, lessonSlot, panels, (notes) => inputs.piano.setAwaited(notes));
 const share = new ShareUI({ app, playback, lesson }, lessonSlot, panels);
 const record = new RecordUI(

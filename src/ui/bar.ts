@@ -1,5 +1,6 @@
 /**
- * The compact control bar: build, split, hand following, stiffness, sway, stats. Every
+ * The control bar: slots for MIDI, file and lesson controls, the settings (build, split,
+ * hand following, stiffness, settle, sway), stats, and the fold on a phone. Every
  * control writes through one `onChange` with a partial DanceSettings; values shown are
  * always the sanitised ones.
  */
@@ -25,6 +26,8 @@ export class ControlBar {
   readonly midiSlot: HTMLElement;
   /** Slot for file and transport controls. */
   readonly fileSlot: HTMLElement;
+  /** Slot for the lesson, share and record controls (before the fold button, in focus order too). */
+  readonly lessonSlot: HTMLElement;
   private readonly build: HTMLSelectElement;
   private readonly split: HTMLInputElement;
   private readonly splitLabel: HTMLElement;
@@ -41,6 +44,7 @@ export class ControlBar {
     if (glyphDrawn('操', `600 40px ${getComputedStyle(container).fontFamily || 'sans-serif'}`)) brand.prepend(el('span', { lang: 'ja' }, '操'), ' ');
     this.midiSlot = el('div', { class: 'slot slot-midi' });
     this.fileSlot = el('div', { class: 'slot slot-file' });
+    this.lessonSlot = el('div', { class: 'slot slot-lesson' });
 
     const settings = el('details', { class: 'settings' });
     settings.append(el('summary', {}, 'Settings'));
@@ -90,11 +94,11 @@ export class ControlBar {
     // Elsewhere the button is not shown and the fold changes nothing (app.css).
     // A disclosure button (aria-expanded says which way); its three dots are drawn by CSS, so
     // no font can turn them into a missing-glyph box.
-    const more = el('button', { type: 'button', class: 'bar-more', 'aria-expanded': 'false', 'aria-controls': container.id, 'aria-label': 'All controls', title: 'Show all the controls' });
+    const more = el('button', { type: 'button', class: 'bar-more', 'aria-expanded': 'false', 'aria-label': 'All controls', title: 'Show all the controls' });
     more.addEventListener('click', () => this.setFolded(!container.classList.contains('folded')));
     this.more = more;
     container.classList.add('folded');
-    container.append(brand, this.midiSlot, this.fileSlot, settings, statsBtn, more);
+    container.append(brand, this.midiSlot, this.fileSlot, settings, statsBtn, this.lessonSlot, more);
     this.show(initial);
   }
 

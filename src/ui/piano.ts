@@ -149,23 +149,38 @@ export const TWO_ROWS: readonly (readonly [number, number])[] = [
   [36, 59],
 ];
 
-/** The rows for `widthPx`, top to bottom: one row (chooseRange), or TWO_ROWS when it is too narrow. */
-export function chooseRows(widthPx: number): [number, number][] {
+/** A window at most this tall (a phone on its side) keeps one compact row: two would fill it. */
+export const TWO_ROWS_MIN_VIEWPORT_HEIGHT_PX = 481;
+
+/**
+ * The rows for a piano `widthPx` wide in a window `viewportHeightPx` tall, top to bottom:
+ * one row (chooseRange), or TWO_ROWS when one row's keys would be too narrow and the window
+ * is tall enough for two.
+ */
+export function chooseRows(widthPx: number, viewportHeightPx = Infinity): [number, number][] {
   const oneRow = pianoLayout(DEFAULT_RANGE[0], DEFAULT_RANGE[1]).whiteCount;
   // A width of 0 is a piano not laid out yet: one row until it is.
-  if (widthPx <= 0 || widthPx / oneRow >= TWO_ROWS_BELOW_WHITE_PX) return [chooseRange(widthPx)];
+  const narrow = widthPx > 0 && widthPx / oneRow < TWO_ROWS_BELOW_WHITE_PX;
+  if (!narrow || viewportHeightPx < TWO_ROWS_MIN_VIEWPORT_HEIGHT_PX) return [chooseRange(widthPx)];
   return TWO_ROWS.map(([lo, hi]) => [lo, hi]);
 }
 
 /**
- * hitTest over rows stacked top to bottom in equal heights: `y` (a fraction of the whole
- * height) picks the row, and the depth within it sets the velocity.
+ * hitTest over rows stacked top to bottom, of equal heights with `gap` between them (both
+ * fractions of the whole height): `y` picks the row, and the depth within it sets the
+ * velocity. A touch in a gap strikes the front edge of the row above it.
  */
-export function hitTestRows(rows: readonly PianoLayout[], x: number, y: number, out: PianoHit): boolean {
-  if (!(y >= 0 && y <= 1) || rows.length === 0) return false;
-  const k = Math.min(rows.length - 1, Math.floor(y * rows.length));
-  return hitTest(rows[k], x, y * rows.length - k, out);
+export function hitTestRows(rows: readonly PianoLayout[], x: number, y: number, out: PianoHit, gap = 0): boolean {
+  const count = rows.length;
+  if (!(y >= 0 && y <= 1) || count === 0) return false;
+  const g = gap > 0 && count > 1 ? gap : 0;
+  const h = (1 - g * (count - 1)) / count;
+  const k = Math.min(count - 1, Math.floor(y / (h + g)));
+  return hitTest(rows[k], x, Math.min(1, (y - k * (h + g)) / h), out);
 }
+
+/** Pixels between two rows of keys. */
+const ROW_GAP_PX = 4;
 
 // ---------------------------------------------------------------------------
 // The element
@@ -211,6 +226,11 @@ const CSS = `
 .ay-piano-split-tag { position: absolute; top: 0; left: -14px; width: 28px; text-align: center; font: 700 9px/14px system-ui, sans-serif;
   color: #121318; background: #d9a75b; border-radius: 0 0 4px 4px; letter-spacing: 0.08em; }
 `;
+
+/** The window's height (Infinity outside a browser, where nothing is drawn). */
+function viewportHeight(): number {
+  return typeof window === 'undefined' ? Infinity : window.innerHeight;
+}
 
 function injectStyle(): void {
   if (typeof document === 'undefined' || document.getElementById(STYLE_ID) !== null) return;
@@ -259,6 +279,7 @@ export class Piano {
   private readonly showNames: boolean;
   private readonly onEvent: (e: PerformanceEvent) => void;
   private readonly resize: ResizeObserver | null = null;
+  private fitPending = false;
 
   constructor(container: HTMLElement, options: PianoOptions = {}) {
     injectStyle();
@@ -267,7 +288,7 @@ export class Piano {
     this.showNames = options.showOctaveNames ?? true;
     const range = options.range ?? 'auto';
     this.auto = range === 'auto';
-    this.rows = (range === 'auto' ? chooseRows(container.clientWidth) : [range]).map(([lo, hi]) => pianoLayout(lo, hi));
+    this.rows = (range === 'auto' ? chooseRows(container.clientWidth, viewportHeight()) : [range]).map(([lo, hi]) => pianoLayout(lo, hi));
 
     this.element = document.createElement('div');
     this.element.className = 'ay-piano';
@@ -293,8 +314,12 @@ export class Piano {
     el.addEventListener('lostpointercapture', this.onUp);
     el.addEventListener('contextmenu', this.onContextMenu);
     if (this.auto && typeof ResizeObserver === 'function') {
-      this.resize = new ResizeObserver(() => this.fit());
+      // Refit in the next frame, not in the callback: going to two rows or back changes the
+      // piano's own height, which inside the callback would be a ResizeObserver loop.
+      this.resize = new ResizeObserver(this.scheduleFit);
       this.resize.observe(el);
+      // Two rows also depend on the window's height, which the piano's own size does not follow.
+      window.addEventListener('resize', this.scheduleFit);
     }
   }
 
@@ -427,6 +452,7 @@ export class Piano {
   dispose(): void {
     this.releasePointers();
     this.resize?.disconnect();
+    if (this.resize !== null) window.removeEventListener('resize', this.scheduleFit);
     const el = this.element;
     el.removeEventListener('pointerdown', this.onDown);
     el.removeEventListener('pointermove', this.onMove);
@@ -437,8 +463,18 @@ export class Piano {
     el.remove();
   }
 
+  private readonly scheduleFit = (): void => {
+    if (this.fitPending) return;
+    this.fitPending = true;
+    requestAnimationFrame(() => {
+      this.fitPending = false;
+      this.fit();
+    });
+  };
+
   private fit(): void {
-    this.show(chooseRows(this.element.clientWidth));
+    if (!this.element.isConnected) return; // disposed before the frame came
+    this.show(chooseRows(this.element.clientWidth, viewportHeight()));
   }
 
   /** Shows these rows (top to bottom), rebuilding the keys only if they differ from the rows shown. */
@@ -462,9 +498,10 @@ export class Piano {
     this.rowEls = this.rows.map((L, i) => {
       const row = document.createElement('div');
       row.className = 'ay-piano-row';
-      // Equal heights, as hitTestRows assumes; 4 px between rows.
-      row.style.top = `${(100 * i) / count}%`;
-      row.style.height = i === count - 1 ? `${100 / count}%` : `calc(${100 / count}% - 4px)`;
+      // Equal heights with ROW_GAP_PX between them, as hitTestRows assumes.
+      const height = `((100% - ${(count - 1) * ROW_GAP_PX}px) / ${count})`;
+      row.style.top = `calc(${i} * (${height} + ${ROW_GAP_PX}px))`;
+      row.style.height = `calc${height}`;
       this.keysEl.append(row);
       this.buildRow(L, row);
       return row;
@@ -541,7 +578,7 @@ export class Piano {
   private locate(e: PointerEvent): boolean {
     const r = this.rect ?? this.keysEl.getBoundingClientRect();
     if (r.width <= 0 || r.height <= 0) return false;
-    return hitTestRows(this.rows, (e.clientX - r.left) / r.width, (e.clientY - r.top) / r.height, this.hit);
+    return hitTestRows(this.rows, (e.clientX - r.left) / r.width, (e.clientY - r.top) / r.height, this.hit, ROW_GAP_PX / r.height);
   }
 
   private startNote(note: number, rawVelocity: number, time: number): void {

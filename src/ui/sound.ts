@@ -30,6 +30,8 @@ export class Sound {
     if (done || p.loaded + p.failed >= p.total) {
       this.indicator.textContent = p.failed > 0 ? `Piano samples: ${p.failed} of ${p.total} missing (synth fills in)` : '';
       this.indicator.hidden = p.failed === 0;
+      // A phone's folded bar hides the loading figure but keeps this one (app.css).
+      this.indicator.toggleAttribute('data-failed', p.failed > 0);
       return;
     }
     this.indicator.textContent = `Piano samples ${Math.round((100 * p.loaded) / Math.max(1, p.total))} %`;

@@ -155,8 +155,12 @@ describe('the lesson view (issue 5)', () => {
     expect(inside(await corners(0)), 'the student puppet in the picture').toBe(true);
     expect(inside(await corners(BESIDE_SPACING)), 'the teacher puppet in the picture').toBe(true);
     const wide = await corners(0);
+    // The lesson asks for Record, so a phone's folded bar keeps it while the lesson is open.
+    expect(await page.locator('#bar .bar-more').getAttribute('aria-expanded'), 'the bar is folded').toBe('false');
+    expect(await page.locator('#bar .rec-button').isVisible(), 'Record in the folded bar during a lesson').toBe(true);
     await page.locator('.lesson-panel .panel-close').click();
     await page.waitForTimeout(500);
+    expect(await page.locator('#bar .rec-button').isVisible(), 'folded away after it').toBe(false);
     const single = await corners(0);
     // Alone, the puppet stands in the middle again and is framed closer (about 1.15× here,
     // between the folded control bar and the two-row piano; without reframing the span would

@@ -200,6 +200,16 @@ describe('live play moves the puppet (issue 3)', () => {
     expect(c4.width, 'a white key of the upper row').toBeGreaterThan(24);
     expect(c2.width, 'a white key of the lower row').toBeGreaterThan(24);
     expect(c4.y + c4.height, 'C4 starts the upper row').toBeLessThanOrEqual(c2.y + 1);
+    const rowHeights = await page.locator('.ay-piano-row').evaluateAll((rows) => rows.map((r) => r.getBoundingClientRect().height));
+    expect(rowHeights.length).toBe(2);
+    expect(Math.abs(rowHeights[0] - rowHeights[1]), 'rows of equal height, as the hit test assumes').toBeLessThan(1);
+    // The split (C4 by default, §4.1.2) falls between the rows: its marker stands at the left
+    // edge of the upper row, its tag turned inward.
+    const split = await page.evaluate(() => {
+      const m = document.querySelector<HTMLElement>('.ay-piano-split')!;
+      return { hidden: m.hidden, inUpperRow: m.parentElement === document.querySelector('.ay-piano-row'), left: m.style.left, atStart: m.classList.contains('at-row-start') };
+    });
+    expect(split).toEqual({ hidden: false, inUpperRow: true, left: '0%', atStart: true });
     // A press near the front of C5 (upper row) and of C2 (lower row): each lights its own key
     // and goes to the dance.
     for (const note of [72, 36]) {

@@ -144,10 +144,19 @@ describe('chooseRows (a phone held upright gets two rows)', () => {
   });
 
   it('keeps one row wherever its keys are wide enough, and before the piano is laid out', () => {
-    for (const w of [0, 600, 740, 800, 1280, 2560]) {
+    for (const w of [0, 580, 600, 740, 800, 1280, 2560]) {
       const rows = chooseRows(w);
       expect(rows, `${w} px`).toEqual([chooseRange(w)]);
     }
+    // 20 px per white key is where it changes: 29 keys in 580 px.
+    expect(chooseRows(579).length).toBe(2);
+  });
+
+  it('keeps one compact row in a window under 480 px tall (a small phone on its side)', () => {
+    expect(chooseRows(568, 320)).toEqual([chooseRange(568)]);
+    expect(chooseRows(568, 480).length).toBe(1);
+    expect(chooseRows(568, 481).length).toBe(2);
+    expect(chooseRows(390, 740).length).toBe(2);
   });
 });
 
@@ -181,5 +190,22 @@ describe('hitTestRows (two rows, top to bottom)', () => {
     for (const [x, y] of [[-0.01, 0.3], [1, 0.3], [0.5, -0.01], [0.5, 1.01], [Number.NaN, 0.3], [0.5, Number.NaN]]) {
       expect(hitTestRows(rows, x, y, hit), `${x}, ${y}`).toBe(false);
     }
+  });
+
+  it('measures each row without the gap between them, and gives a touch in the gap to the row above', () => {
+    const gap = 0.04; // rows of 0.48, the lower one from 0.52
+    const x = 0.5 / rows[0].whiteCount;
+    const xLow = 0.5 / rows[1].whiteCount;
+    hitTestRows(rows, x, 0.48 * 0.99, hit, gap);
+    expect([hit.note, hit.rawVelocity]).toEqual([60, 127]); // the front edge of the upper row
+    hitTestRows(rows, x, 0.5, hit, gap);
+    expect([hit.note, hit.rawVelocity]).toEqual([60, 127]); // in the gap
+    hitTestRows(rows, xLow, 0.52 + 0.48 * 0.01, hit, gap);
+    expect(hit.note).toBe(36);
+    const withGap = hit.rawVelocity;
+    expect(withGap).toBeLessThan(27); // the back edge of the lower row
+    // Without the gap, the same point would be 5 % of the way into the lower row: harder.
+    hitTestRows(rows, xLow, 0.52 + 0.48 * 0.01, hit);
+    expect(hit.rawVelocity).toBeGreaterThan(withGap + 3);
   });
 });
