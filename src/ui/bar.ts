@@ -97,6 +97,15 @@ export class ControlBar {
     const more = el('button', { type: 'button', class: 'bar-more', 'aria-expanded': 'false', 'aria-label': 'All controls', title: 'Show all the controls' });
     more.addEventListener('click', () => this.setFolded(!container.classList.contains('folded')));
     this.more = more;
+    // A button the fold hides once it is used (Record, when a take stops) would leave the
+    // keyboard's focus nowhere: it moves to the fold button instead.
+    container.addEventListener('click', (e) => {
+      const target = e.target;
+      if (!(target instanceof HTMLElement)) return;
+      requestAnimationFrame(() => {
+        if (document.activeElement === target && target.getClientRects().length === 0) more.focus();
+      });
+    });
     container.classList.add('folded');
     container.append(brand, this.midiSlot, this.fileSlot, settings, statsBtn, this.lessonSlot, more);
     this.show(initial);

@@ -211,6 +211,8 @@ describe('the stage in Chromium (issue 2)', () => {
     await rec.click();
     await page.waitForFunction(() => !document.querySelector('#bar .rec-button')!.classList.contains('recording'));
     expect(await rec.isVisible(), 'folded away once stopped').toBe(false);
+    // The keyboard's focus, on the Record button that was just hidden, moves to the fold button.
+    await page.waitForFunction(() => document.activeElement?.classList.contains('bar-more') === true, null, { timeout: 5_000 });
     // A desktop window: nothing folds (no button, every control shown, folded or not), and
     // the control is below the bar's one or two rows.
     const wide = await at(1280, 720);
