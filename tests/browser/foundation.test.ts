@@ -191,6 +191,10 @@ describe('the stage in Chromium (issue 2)', () => {
     expect(await more.getAttribute('aria-expanded')).toBe('false');
     expect(folded.control![1], 'the control is drawn below the folded bar').toBeGreaterThan(folded.bar);
     expect(folded.body![1]).toBeLessThan(folded.height);
+    // The README's phone picture (UPDATE_SCREENSHOT=1 writes it to docs/, as for the first test).
+    const out = process.env.UPDATE_SCREENSHOT === '1' ? resolve(import.meta.dirname, '../../docs') : resolve(import.meta.dirname, 'artifacts');
+    mkdirSync(out, { recursive: true });
+    writeFileSync(resolve(out, 'screenshot-phone.png'), await page.screenshot());
     // Unfolded, it wraps into rows that cover a third of the stage, and the framing follows.
     await more.click();
     await settle();
