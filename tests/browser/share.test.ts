@@ -123,6 +123,10 @@ describe('share links (issue 5)', () => {
   it('a piece in the link that is not valid base64 is named damaged, and the demo dances', async () => {
     const { page, context, errors } = await openApp(h, { hash: '#v=1&n=Broken&m=%21%21not*base64%21%21' });
     await waitFor(page, () => /damaged/.test(document.getElementById('messages')?.textContent ?? ''), 60_000, 'the message shown on the page');
+    // The message is shown under the control bar, never over its buttons (the bar wraps into
+    // two rows at this width, and the sound button sits at the right end of one).
+    const [barBottom, msgTop] = await page.evaluate(() => [document.getElementById('bar')!.getBoundingClientRect().bottom, document.querySelector('#messages .msg')!.getBoundingClientRect().top]);
+    expect(msgTop, 'the message starts below the bar').toBeGreaterThanOrEqual(barBottom);
     const messages = await opensSafely(page, errors);
     expect(messages.some((m) => /damaged/.test(m))).toBe(true);
     await context.close();
