@@ -56,6 +56,67 @@ export interface SampleBankOptions<B> {
   readonly concurrency?: number;
   readonly fetch?: SampleFetch;
   readonly decoder?: SampleDecoder<B>;
+  /**
+   * Applied to each decoded buffer before it is kept (default: kept as decoded). The app
+   * passes `limitSample` on a device short of memory.
+   */
+  readonly reduce?: (buffer: B) => B;
+}
+
+/** How `limitSample` trims a sample. */
+export interface SampleLimit {
+  /** Seconds kept after the start (the onset is within the first 20 ms); the last FADE_S fade out. */
+  readonly maxSeconds: number;
+  /** Mix the channels down to one. */
+  readonly mono: boolean;
+}
+
+/** The fade at a cut tail: long enough not to click, short against a decay of seconds. */
+export const LIMIT_FADE_S = 0.5;
+/** The mono mix-down is brought to the stereo's loudness over this much of its start (as SampleLayer.levelDb). */
+const LOUDNESS_WINDOW_S = 0.3;
+/** At most this gain (12 dB) for a mix-down whose channels cancel out. */
+const MAX_MONO_GAIN = 4;
+
+/**
+ * A copy of `src` at most `limit.maxSeconds` long, its last LIMIT_FADE_S fading out linearly
+ * (a cut tail never clicks), mixed down to mono when `limit.mono`: the channels' mean, then
+ * brought back to the stereo's loudness over its first 300 ms, since the two microphones of a
+ * recorded piano partly cancel (by 0.5–8.6 dB, median 2.2, in these files), which would make
+ * some keys quieter than their neighbours and than SampleLayer.levelDb says. `make(channels, length,
+ * sampleRate)` makes the empty buffer, silent (an AudioBuffer in the app). Decoded, the 90
+ * Salamander files take 420 MiB as 44.1 kHz stereo floats; capped at 10 s in mono, 129 MiB
+ * (docs/audio.md "Memory"). `src` is returned as it is when there is nothing to trim.
+ */
+export function limitSample<B extends PcmBuffer>(src: B, limit: SampleLimit, make: (channels: number, length: number, sampleRate: number) => B): B {
+  const length = Math.min(src.length, Math.max(1, Math.round(limit.maxSeconds * src.sampleRate)));
+  const channels = limit.mono ? 1 : src.numberOfChannels;
+  if (length === src.length && channels === src.numberOfChannels) return src;
+  const out = make(channels, length, src.sampleRate);
+  // Only a cut tail fades: a sample that already ends within the limit ends as recorded.
+  const fade = length < src.length ? Math.min(length, Math.round(LIMIT_FADE_S * src.sampleRate)) : 0;
+  const fadeFrom = length - fade;
+  const srcChannels = src.numberOfChannels;
+  const span = Math.min(length, Math.round(LOUDNESS_WINDOW_S * src.sampleRate));
+  for (let c = 0; c < channels; c++) {
+    const d = out.getChannelData(c);
+    if (limit.mono) {
+      let stereoPower = 0;
+      for (let k = 0; k < srcChannels; k++) {
+        const x = src.getChannelData(k);
+        for (let i = 0; i < length; i++) d[i] += x[i] / srcChannels;
+        for (let i = 0; i < span; i++) stereoPower += (x[i] * x[i]) / srcChannels;
+      }
+      let monoPower = 0;
+      for (let i = 0; i < span; i++) monoPower += d[i] * d[i];
+      const gain = monoPower > 0 ? Math.min(MAX_MONO_GAIN, Math.sqrt(stereoPower / monoPower)) : 1;
+      if (gain !== 1) for (let i = 0; i < length; i++) d[i] *= gain;
+    } else {
+      d.set(src.getChannelData(c).subarray(0, length));
+    }
+    for (let i = fadeFrom; i < length; i++) d[i] *= (length - i) / fade;
+  }
+  return out;
 }
 
 /** The onset threshold: −50 dBFS, well under any strike, well over MP3 noise. */
@@ -144,7 +205,9 @@ export class SampleBank<B extends PcmBuffer = AudioBuffer> {
   private readonly concurrency: number;
   private readonly fetchFile: SampleFetch | null;
   private decoder: SampleDecoder<B> | null;
+  private readonly reduce: ((buffer: B) => B) | null;
   private loaded = 0;
+  private bytes = 0;
   private failed = 0;
   private loading: Promise<SamplerProgress> | null = null;
 
@@ -159,6 +222,12 @@ export class SampleBank<B extends PcmBuffer = AudioBuffer> {
     const f = options.fetch ?? (typeof globalThis.fetch === 'function' ? (globalThis.fetch.bind(globalThis) as SampleFetch) : null);
     this.fetchFile = f;
     this.decoder = options.decoder ?? null;
+    this.reduce = options.reduce ?? null;
+  }
+
+  /** Bytes of decoded audio held (32-bit samples): what the loaded samples cost in memory. */
+  get pcmBytes(): number {
+    return this.bytes;
   }
 
   get progress(): SamplerProgress {
@@ -235,9 +304,11 @@ export class SampleBank<B extends PcmBuffer = AudioBuffer> {
       const data = await res.arrayBuffer();
       this.decoder ??= defaultDecoder() as SampleDecoder<B> | null;
       if (this.decoder === null) return false;
-      const buffer = await this.decoder.decodeAudioData(data);
+      const decoded = await this.decoder.decodeAudioData(data);
       if (signal?.aborted === true) return null;
+      const buffer = this.reduce === null ? decoded : this.reduce(decoded);
       this.samples[job.layer * SAMPLE_NOTES.length + job.sample] = { buffer, offset: onsetOffset(buffer) };
+      this.bytes += 4 * buffer.length * buffer.numberOfChannels;
       return true;
     } catch {
       // Network error, 404, bad data, or the abort itself: counted, not thrown.

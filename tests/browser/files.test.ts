@@ -79,4 +79,26 @@ describe('files and the demo (issue 4)', () => {
     await page.keyboard.up('KeyA');
     await context.close();
   });
+
+  it('on a phone keeps the piano samples in mono and at most 10 s long, a third of the memory', async () => {
+    type Samples = { loaded: number; pcmBytes: number; lowMemory: boolean };
+    const samples = (page: Page) => page.evaluate(() => (window.__ayatsuri as unknown as { samples(): Samples }).samples());
+    // Ten samples loaded, in the same order everywhere (the medium layer from middle C out).
+    const tenLoaded = (page: Page) => waitFor(page, () => ((window.__ayatsuri as unknown as { samples(): Samples } | undefined)?.samples().loaded ?? 0) >= 10, 90_000, 'ten samples');
+    const capBytes = 10 * 44_100 * 4; // 10 s of one 32-bit channel at the files' rate
+    const phone = await openApp(h, { viewport: { width: 390, height: 740 }, mobile: true });
+    await tenLoaded(phone.page);
+    const small = await samples(phone.page);
+    expect(small.lowMemory).toBe(true);
+    expect(small.pcmBytes / small.loaded, 'bytes per sample on a phone').toBeLessThanOrEqual(capBytes);
+    expect(phone.errors).toEqual([]);
+    await phone.context.close();
+    const desk = await openApp(h);
+    await tenLoaded(desk.page);
+    const full = await samples(desk.page);
+    expect(full.lowMemory).toBe(false);
+    // As decoded: stereo, and the middle register rings for longer than 10 s.
+    expect(full.pcmBytes / full.loaded, 'bytes per sample on a desktop').toBeGreaterThan(2 * capBytes);
+    await desk.context.close();
+  });
 });

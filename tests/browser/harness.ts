@@ -66,12 +66,14 @@ export interface OpenOptions {
   readonly hash?: string;
   readonly midi?: { mode: FakeMidiMode; devices: { id: string; name: string }[] };
   readonly viewport?: { width: number; height: number };
+  /** A phone: touch and the mobile viewport (Chromium then matches `pointer: coarse`). */
+  readonly mobile?: boolean;
   /** Extra script run before the app (e.g. to break WebGL). */
   readonly initScript?: string;
 }
 
 export async function openApp(h: Harness, opts: OpenOptions = {}): Promise<OpenedPage> {
-  const context = await h.browser.newContext({ viewport: opts.viewport ?? { width: 800, height: 500 } });
+  const context = await h.browser.newContext({ viewport: opts.viewport ?? { width: 800, height: 500 }, ...(opts.mobile === true ? { hasTouch: true, isMobile: true } : {}) });
   context.setDefaultNavigationTimeout(90_000);
   context.setDefaultTimeout(60_000);
   const page = await context.newPage();

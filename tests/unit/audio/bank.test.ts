@@ -1,5 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import {
+  limitSample,
+  LIMIT_FADE_S,
   loadOrder,
   middleOut,
   onsetOffset,
@@ -139,5 +141,76 @@ describe('loading', () => {
     const done = await bank.load();
     expect(done.failed).toBe(done.total);
     expect(done.loaded).toBe(0);
+  });
+});
+
+/** A buffer with its own data per channel (a silent one, as AudioBuffer makes, when `fill` is omitted). */
+function buffer(channels: number, length: number, rate: number, fill?: (channel: number, i: number) => number): PcmBuffer {
+  const data = Array.from({ length: channels }, (_, c) => Float32Array.from({ length }, (_, i) => (fill === undefined ? 0 : fill(c, i))));
+  return { sampleRate: rate, length, duration: length / rate, numberOfChannels: channels, getChannelData: (c) => data[c] };
+}
+
+describe('limitSample (the samples on a device short of memory)', () => {
+  const make = (channels: number, length: number, rate: number) => buffer(channels, length, rate);
+  const rate = 100;
+  // Stereo, 20 s: left 0.4, right 0.2 (so the mix-down is 0.3), each with a slow wave on top.
+  const long = buffer(2, 20 * rate, rate, (c, i) => (c === 0 ? 0.4 : 0.2) + 0.1 * Math.sin(i / 7));
+
+  const rms = (x: Float32Array, n: number) => Math.sqrt(x.subarray(0, n).reduce((a, v) => a + v * v, 0) / n);
+  const window = 0.3 * rate;
+
+  it('keeps the first 10 s in mono, the two channels mixed down at the stereo loudness, and fades the cut tail out', () => {
+    const out = limitSample(long, { maxSeconds: 10, mono: true }, make);
+    expect(out.numberOfChannels).toBe(1);
+    expect(out.length).toBe(10 * rate);
+    const d = out.getChannelData(0);
+    // The channels' mean, scaled by one gain…
+    const gain = d[0] / 0.3;
+    const fadeFrom = out.length - LIMIT_FADE_S * rate;
+    for (let i = 0; i < fadeFrom; i += 37) expect(d[i]).toBeCloseTo(gain * (0.3 + 0.1 * Math.sin(i / 7)), 6);
+    // …that gives it the loudness the two channels had over the first 300 ms.
+    const stereo = Math.sqrt((rms(long.getChannelData(0), window) ** 2 + rms(long.getChannelData(1), window) ** 2) / 2);
+    expect(rms(d, window)).toBeCloseTo(stereo, 6);
+    expect(gain).toBeGreaterThan(1);
+    // The fade: linear from full level to nothing, so the cut never clicks.
+    for (let i = fadeFrom; i < out.length; i++) {
+      const full = gain * (0.3 + 0.1 * Math.sin(i / 7));
+      expect(d[i]).toBeCloseTo((full * (out.length - i)) / (LIMIT_FADE_S * rate), 6);
+    }
+    expect(Math.abs(d[out.length - 1])).toBeLessThan(0.01);
+  });
+
+  it('brings back a mix-down whose channels cancel, up to 12 dB, and leaves silence silent', () => {
+    // Two microphones out of phase: their mean is a tenth of either.
+    const opposed = buffer(2, 2 * rate, rate, (c, i) => (c === 0 ? 1 : -0.8) * Math.sin(i / 5));
+    const out = limitSample(opposed, { maxSeconds: 10, mono: true }, make);
+    expect(rms(out.getChannelData(0), window) / rms(opposed.getChannelData(0).map((v, i) => (v + opposed.getChannelData(1)[i]) / 2), window)).toBeCloseTo(4, 6);
+    const silent = limitSample(buffer(2, rate, rate), { maxSeconds: 10, mono: true }, make);
+    expect(silent.getChannelData(0).every((v) => v === 0)).toBe(true);
+  });
+
+  it('keeps both channels when only the length is limited, and leaves a short sample whole', () => {
+    const stereo = limitSample(long, { maxSeconds: 10, mono: false }, make);
+    expect(stereo.numberOfChannels).toBe(2);
+    expect(stereo.getChannelData(0)[5]).toBeCloseTo(0.4 + 0.1 * Math.sin(5 / 7), 6);
+    expect(stereo.getChannelData(1)[5]).toBeCloseTo(0.2 + 0.1 * Math.sin(5 / 7), 6);
+    const short = buffer(2, 3 * rate, rate, () => 0.5);
+    const mono = limitSample(short, { maxSeconds: 10, mono: true }, make);
+    expect(mono.length).toBe(short.length);
+    // Not cut, so not faded: it ends as recorded (equal channels: the mean needs no gain).
+    expect(mono.getChannelData(0)[short.length - 1]).toBeCloseTo(0.5, 6);
+    expect(limitSample(short, { maxSeconds: 10, mono: false }, make), 'nothing to trim: the same buffer').toBe(short);
+  });
+
+  it('is what the bank keeps and counts when it is given as `reduce`', async () => {
+    const { fetch } = server();
+    const decoder = { decodeAudioData: async () => buffer(2, 20 * rate, rate, () => 0.25) };
+    const full = new SampleBank<PcmBuffer>(BASE, { fetch, decoder });
+    const small = new SampleBank<PcmBuffer>(BASE, { fetch, decoder, reduce: (b) => limitSample(b, { maxSeconds: 10, mono: true }, make) });
+    await Promise.all([full.load(), small.load()]);
+    expect(small.sample(0, 0)!.buffer.numberOfChannels).toBe(1);
+    expect(small.sample(0, 0)!.buffer.length).toBe(10 * rate);
+    expect(full.pcmBytes).toBe(90 * 4 * 2 * 20 * rate);
+    expect(small.pcmBytes).toBe(90 * 4 * 10 * rate);
   });
 });
