@@ -65,7 +65,7 @@ window.addEventListener('hashchange', () => fromLink(location.hash, false));
     return c === null ? null : { name: c.name, notes: c.file.notes.count };
   },
   playing: () => playback.player.playing,
-  samples: () => ({ ...sound.bank.progress, pcmBytes: sound.bank.pcmBytes, lowMemory: sound.lowMemory }),
+  samples: () => ({ ...sound.bank.progress, pcmBytes: sound.bank.pcmBytes, largestSampleBytes: sound.bank.largestSampleBytes, lowMemory: sound.lowMemory }),
   position: () => playback.player.position(),
   camera: () => app.getCamera(),
   shareLink: () => share.link,

@@ -65,14 +65,14 @@ export interface SampleBankOptions<B> {
 
 /** How `limitSample` trims a sample. */
 export interface SampleLimit {
-  /** Seconds kept after the start (the onset is within the first 20 ms); the last FADE_S fade out. */
+  /** Seconds kept after the start (the onset is within the first 20 ms); the last LIMIT_FADE_S fade out. */
   readonly maxSeconds: number;
   /** Mix the channels down to one. */
   readonly mono: boolean;
 }
 
-/** The fade at a cut tail: long enough not to click, short against a decay of seconds. */
-export const LIMIT_FADE_S = 0.5;
+/** The fade at a cut tail: long enough not to click, and gentle for a bass note still ringing. */
+export const LIMIT_FADE_S = 1;
 /** The mono mix-down is brought to the stereo's loudness over this much of its start (as SampleLayer.levelDb). */
 const LOUDNESS_WINDOW_S = 0.3;
 /** At most this gain (12 dB) for a mix-down whose channels cancel out. */
@@ -96,25 +96,49 @@ export function limitSample<B extends PcmBuffer>(src: B, limit: SampleLimit, mak
   // Only a cut tail fades: a sample that already ends within the limit ends as recorded.
   const fade = length < src.length ? Math.min(length, Math.round(LIMIT_FADE_S * src.sampleRate)) : 0;
   const fadeFrom = length - fade;
-  const srcChannels = src.numberOfChannels;
-  const span = Math.min(length, Math.round(LOUDNESS_WINDOW_S * src.sampleRate));
-  for (let c = 0; c < channels; c++) {
-    const d = out.getChannelData(c);
-    if (limit.mono) {
-      let stereoPower = 0;
-      for (let k = 0; k < srcChannels; k++) {
-        const x = src.getChannelData(k);
-        for (let i = 0; i < length; i++) d[i] += x[i] / srcChannels;
-        for (let i = 0; i < span; i++) stereoPower += (x[i] * x[i]) / srcChannels;
-      }
-      let monoPower = 0;
-      for (let i = 0; i < span; i++) monoPower += d[i] * d[i];
-      const gain = monoPower > 0 ? Math.min(MAX_MONO_GAIN, Math.sqrt(stereoPower / monoPower)) : 1;
-      if (gain !== 1) for (let i = 0; i < length; i++) d[i] *= gain;
-    } else {
-      d.set(src.getChannelData(c).subarray(0, length));
+  const perFadeStep = fade > 0 ? 1 / fade : 0;
+  const count = src.numberOfChannels;
+  const ins: Float32Array[] = [];
+  for (let k = 0; k < count; k++) ins.push(src.getChannelData(k));
+  if (!limit.mono) {
+    for (let c = 0; c < channels; c++) {
+      const d = out.getChannelData(c);
+      d.set(ins[c].subarray(0, length));
+      for (let i = fadeFrom; i < length; i++) d[i] *= (length - i) * perFadeStep;
     }
-    for (let i = fadeFrom; i < length; i++) d[i] *= (length - i) / fade;
+    return out;
+  }
+  // The gain that gives the channels' mean the loudness of the channels themselves, over the
+  // first LOUDNESS_WINDOW_S; then one pass writes the scaled mean and the fade. This runs on
+  // the main thread once per sample (a few ms for a 26 s one), so it reads each input once.
+  const span = Math.min(length, Math.round(LOUDNESS_WINDOW_S * src.sampleRate));
+  let channelPower = 0;
+  let meanPower = 0;
+  for (let i = 0; i < span; i++) {
+    let sum = 0;
+    for (let k = 0; k < count; k++) {
+      const x = ins[k][i];
+      sum += x;
+      channelPower += x * x;
+    }
+    meanPower += sum * sum;
+  }
+  channelPower /= count;
+  meanPower /= count * count;
+  const gain = meanPower > 0 ? Math.min(MAX_MONO_GAIN, Math.sqrt(channelPower / meanPower)) : 1;
+  const scale = gain / count;
+  const d = out.getChannelData(0);
+  if (count === 2) {
+    const l = ins[0];
+    const r = ins[1];
+    for (let i = 0; i < fadeFrom; i++) d[i] = (l[i] + r[i]) * scale;
+    for (let i = fadeFrom; i < length; i++) d[i] = (l[i] + r[i]) * scale * (length - i) * perFadeStep;
+  } else {
+    for (let i = 0; i < length; i++) {
+      let sum = 0;
+      for (let k = 0; k < count; k++) sum += ins[k][i];
+      d[i] = sum * scale * (i < fadeFrom ? 1 : (length - i) * perFadeStep);
+    }
   }
   return out;
 }
@@ -208,6 +232,7 @@ export class SampleBank<B extends PcmBuffer = AudioBuffer> {
   private readonly reduce: ((buffer: B) => B) | null;
   private loaded = 0;
   private bytes = 0;
+  private largest = 0;
   private failed = 0;
   private loading: Promise<SamplerProgress> | null = null;
 
@@ -228,6 +253,11 @@ export class SampleBank<B extends PcmBuffer = AudioBuffer> {
   /** Bytes of decoded audio held (32-bit samples): what the loaded samples cost in memory. */
   get pcmBytes(): number {
     return this.bytes;
+  }
+
+  /** Bytes of the largest sample held. */
+  get largestSampleBytes(): number {
+    return this.largest;
   }
 
   get progress(): SamplerProgress {
@@ -307,8 +337,12 @@ export class SampleBank<B extends PcmBuffer = AudioBuffer> {
       const decoded = await this.decoder.decodeAudioData(data);
       if (signal?.aborted === true) return null;
       const buffer = this.reduce === null ? decoded : this.reduce(decoded);
-      this.samples[job.layer * SAMPLE_NOTES.length + job.sample] = { buffer, offset: onsetOffset(buffer) };
-      this.bytes += 4 * buffer.length * buffer.numberOfChannels;
+      // The onset from the buffer as decoded: a mix-down whose channels cancel could cross the
+      // threshold a little later. Reducing never moves the start.
+      this.samples[job.layer * SAMPLE_NOTES.length + job.sample] = { buffer, offset: onsetOffset(decoded) };
+      const bytes = 4 * buffer.length * buffer.numberOfChannels;
+      this.bytes += bytes;
+      if (bytes > this.largest) this.largest = bytes;
       return true;
     } catch {
       // Network error, 404, bad data, or the abort itself: counted, not thrown.

@@ -4,28 +4,20 @@
  * synth until then. Samples start downloading with the page (no AudioContext needed);
  * a small indicator shows the progress.
  */
-import { limitSample, SampleBank, type SampleLimit, type SamplerProgress } from '../audio/bank.ts';
+import { limitSample, SampleBank, type SamplerProgress } from '../audio/bank.ts';
+import { LOW_MEMORY_LIMIT, shortOfMemory, type DeviceHints } from '../audio/memory.ts';
 import { PianoVoice } from '../audio/piano.ts';
 import { SAMPLES_PATH } from '../audio/salamander.ts';
 import { ensureAudio, unlockAudioOnGesture } from '../audio/synth.ts';
 
-/**
- * On a device short of memory the samples are kept in mono and cut at 10 s, faded over the
- * last 0.5 s (129 MiB decoded instead of 420; docs/audio.md "Memory"). A phone's speaker has
- * no stereo image to lose; at 10 s a sample is a median 33 dB below its attack (the lowest
- * octaves 21–29 dB, where a phone's speaker plays little).
- */
-export const LOW_MEMORY_LIMIT: SampleLimit = { maxSeconds: 10, mono: true };
-
-/**
- * A phone (a coarse pointer on a screen under 600 px on its short side) or a device that
- * says it has 4 GB or less (navigator.deviceMemory, Chromium only).
- */
-export function shortOfMemory(): boolean {
+/** What the page knows of the device (see shortOfMemory). */
+function deviceHints(): DeviceHints {
   const mem = (navigator as Navigator & { deviceMemory?: number }).deviceMemory;
-  if (typeof mem === 'number' && mem <= 4) return true;
-  const phone = typeof matchMedia === 'function' && matchMedia('(pointer: coarse)').matches;
-  return phone && Math.min(screen.width, screen.height) < 600;
+  return {
+    deviceMemory: typeof mem === 'number' ? mem : undefined,
+    coarsePointer: typeof matchMedia === 'function' && matchMedia('(pointer: coarse)').matches,
+    shortSidePx: Math.min(screen.width, screen.height),
+  };
 }
 
 function canMakeBuffers(): boolean {
@@ -38,7 +30,7 @@ function canMakeBuffers(): boolean {
 
 export class Sound {
   readonly bank: SampleBank;
-  /** The samples are kept small (LOW_MEMORY_LIMIT): see shortOfMemory. */
+  /** The samples are kept small (LOW_MEMORY_LIMIT, src/audio/memory.ts shortOfMemory). */
   readonly lowMemory: boolean;
   private voiceObj: PianoVoice | null = null;
   private readonly readyFns: ((voice: PianoVoice, ctx: AudioContext) => void)[] = [];
@@ -52,7 +44,7 @@ export class Sound {
     slot.append(this.indicator);
     // `new AudioBuffer` (Safari 14.1 and later): where it is missing, samples stay as decoded
     // rather than fail to load.
-    this.lowMemory = shortOfMemory() && canMakeBuffers();
+    this.lowMemory = shortOfMemory(deviceHints()) && canMakeBuffers();
     const make = (channels: number, length: number, sampleRate: number): AudioBuffer => new AudioBuffer({ numberOfChannels: channels, length, sampleRate });
     this.bank = new SampleBank(new URL(SAMPLES_PATH, document.baseURI).href, this.lowMemory ? { reduce: (b) => limitSample(b, LOW_MEMORY_LIMIT, make) } : {});
     void this.bank.load((p) => this.showProgress(p)).then((p) => this.showProgress(p, true));

@@ -81,19 +81,25 @@ describe('files and the demo (issue 4)', () => {
   });
 
   it('on a phone keeps the piano samples in mono and at most 10 s long, a third of the memory', async () => {
-    type Samples = { loaded: number; pcmBytes: number; lowMemory: boolean };
+    type Samples = { loaded: number; pcmBytes: number; largestSampleBytes: number; lowMemory: boolean };
     const samples = (page: Page) => page.evaluate(() => (window.__ayatsuri as unknown as { samples(): Samples }).samples());
     // Ten samples loaded, in the same order everywhere (the medium layer from middle C out).
-    const tenLoaded = (page: Page) => waitFor(page, () => ((window.__ayatsuri as unknown as { samples(): Samples } | undefined)?.samples().loaded ?? 0) >= 10, 90_000, 'ten samples');
+    const tenLoaded = (page: Page) => waitFor(page, () => ((window.__ayatsuri as unknown as { samples(): Samples } | undefined)?.samples().loaded ?? 0) >= 10, 60_000, 'ten samples');
     const capBytes = 10 * 44_100 * 4; // 10 s of one 32-bit channel at the files' rate
-    const phone = await openApp(h, { viewport: { width: 390, height: 740 }, mobile: true });
+    // Both pages say 8 GB, whatever this host has: the phone is told by its pointer and screen.
+    const eightGb = "Object.defineProperty(Navigator.prototype, 'deviceMemory', { get: () => 8, configurable: true });";
+    const phone = await openApp(h, { viewport: { width: 390, height: 740 }, mobile: true, initScript: eightGb });
     await tenLoaded(phone.page);
     const small = await samples(phone.page);
     expect(small.lowMemory).toBe(true);
-    expect(small.pcmBytes / small.loaded, 'bytes per sample on a phone').toBeLessThanOrEqual(capBytes);
+    expect(small.largestSampleBytes, 'the largest sample on a phone').toBeLessThanOrEqual(capBytes);
+    // The mono, shortened samples play: a tap on C4 (the sound starts with it) raises no error.
+    const c4 = (await phone.page.locator('[data-note="60"]').boundingBox())!;
+    await phone.page.mouse.click(c4.x + c4.width / 2, c4.y + c4.height * 0.8);
+    await phone.page.waitForTimeout(800);
     expect(phone.errors).toEqual([]);
     await phone.context.close();
-    const desk = await openApp(h);
+    const desk = await openApp(h, { initScript: eightGb });
     await tenLoaded(desk.page);
     const full = await samples(desk.page);
     expect(full.lowMemory).toBe(false);
