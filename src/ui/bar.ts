@@ -90,10 +90,10 @@ export class ControlBar {
     statsBtn.addEventListener('click', () => handlers.onToggleStats());
 
     // In a narrow or short window (a phone) the bar would wrap into rows that cover a third of
-    // the stage: it opens folded to the play and sound buttons, and this button unfolds it.
-    // Elsewhere the button is not shown and the fold changes nothing (app.css).
-    // A disclosure button (aria-expanded says which way); its three dots are drawn by CSS, so
-    // no font can turn them into a missing-glyph box.
+    // the stage: it opens folded to the play and sound buttons, and this disclosure button
+    // (aria-expanded says which way; its dots are drawn by CSS, so no font can show a
+    // missing-glyph box) unfolds it. Elsewhere the button is not shown and the fold changes
+    // nothing (app.css).
     const more = el('button', { type: 'button', class: 'bar-more', 'aria-expanded': 'false', 'aria-label': 'All controls', title: 'Show all the controls' });
     more.addEventListener('click', () => this.setFolded(!container.classList.contains('folded')));
     this.more = more;

@@ -20,6 +20,7 @@ function deviceHints(): DeviceHints {
   };
 }
 
+/** Whether `new AudioBuffer` works (Safari 14.1 and later), which limitSample's copies need. */
 function canMakeBuffers(): boolean {
   try {
     return new AudioBuffer({ length: 1, sampleRate: 44_100 }).length === 1;
@@ -42,8 +43,7 @@ export class Sound {
     this.indicator.setAttribute('role', 'status');
     this.indicator.textContent = 'Piano samples: loading…';
     slot.append(this.indicator);
-    // `new AudioBuffer` (Safari 14.1 and later): where it is missing, samples stay as decoded
-    // rather than fail to load.
+    // Where `new AudioBuffer` is missing, samples stay as decoded rather than fail to load.
     this.lowMemory = shortOfMemory(deviceHints()) && canMakeBuffers();
     const make = (channels: number, length: number, sampleRate: number): AudioBuffer => new AudioBuffer({ numberOfChannels: channels, length, sampleRate });
     this.bank = new SampleBank(new URL(SAMPLES_PATH, document.baseURI).href, this.lowMemory ? { reduce: (b) => limitSample(b, LOW_MEMORY_LIMIT, make) } : {});
