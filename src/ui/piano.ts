@@ -334,11 +334,6 @@ export class Piano {
     return [lo, hi];
   }
 
-  /** How many rows of keys are shown (2 on a narrow screen). */
-  get rowCount(): number {
-    return this.rows.length;
-  }
-
   /** Light or darken a key for a source (the app calls it for every note event it sees). */
   setSounding(note: number, on: boolean, source: EventSource): void {
     if (!(note >= 0 && note <= 127)) return;
