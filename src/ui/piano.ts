@@ -149,6 +149,9 @@ export const TWO_ROWS: readonly (readonly [number, number])[] = [
   [36, 59],
 ];
 
+/** White keys of DEFAULT_RANGE in one row (29), worked out once rather than at every refit. */
+const DEFAULT_WHITE_KEYS = pianoLayout(DEFAULT_RANGE[0], DEFAULT_RANGE[1]).whiteCount;
+
 /** A window at most this tall (a phone on its side) keeps one compact row: two would fill it. */
 export const TWO_ROWS_MIN_VIEWPORT_HEIGHT_PX = 481;
 
@@ -158,9 +161,8 @@ export const TWO_ROWS_MIN_VIEWPORT_HEIGHT_PX = 481;
  * is tall enough for two.
  */
 export function chooseRows(widthPx: number, viewportHeightPx = Infinity): [number, number][] {
-  const oneRow = pianoLayout(DEFAULT_RANGE[0], DEFAULT_RANGE[1]).whiteCount;
   // A width of 0 is a piano not laid out yet: one row until it is.
-  const narrow = widthPx > 0 && widthPx / oneRow < TWO_ROWS_BELOW_WHITE_PX;
+  const narrow = widthPx > 0 && widthPx / DEFAULT_WHITE_KEYS < TWO_ROWS_BELOW_WHITE_PX;
   if (!narrow || viewportHeightPx < TWO_ROWS_MIN_VIEWPORT_HEIGHT_PX) return [chooseRange(widthPx)];
   return TWO_ROWS.map(([lo, hi]) => [lo, hi]);
 }
