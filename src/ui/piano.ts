@@ -118,19 +118,22 @@ export function hitTest(layout: PianoLayout, x: number, y: number, out: PianoHit
   return true;
 }
 
-/** Ranges tried for `range: 'auto'`, widest first, with the narrowest white key each allows. */
-const AUTO_RANGES: readonly { low: number; high: number; minWhitePx: number }[] = [
+/**
+ * Ranges tried for `range: 'auto'`, widest first, with the narrowest white key each allows
+ * and its white-key count (worked out once, not at every refit).
+ */
+const AUTO_RANGES: readonly { low: number; high: number; minWhitePx: number; whites: number }[] = [
   { low: 21, high: 108, minWhitePx: 26 }, // the full 88 keys
   { low: 24, high: 96, minWhitePx: 22 }, // C1–C7
   { low: 36, high: 96, minWhitePx: 22 }, // C2–C7
-];
+].map((r) => ({ ...r, whites: pianoLayout(r.low, r.high).whiteCount }));
 /** At least four octaves, whatever the width. */
 export const DEFAULT_RANGE: readonly [number, number] = [36, 84]; // C2–C6
 
 /** The widest range whose white keys are still comfortable at `widthPx`. */
 export function chooseRange(widthPx: number): [number, number] {
   for (const r of AUTO_RANGES) {
-    if (widthPx / pianoLayout(r.low, r.high).whiteCount >= r.minWhitePx) return [r.low, r.high];
+    if (widthPx / r.whites >= r.minWhitePx) return [r.low, r.high];
   }
   return [DEFAULT_RANGE[0], DEFAULT_RANGE[1]];
 }
