@@ -86,6 +86,18 @@ export function makePieceNotes(list: readonly PieceNote[]): PieceNotes {
   return t;
 }
 
+/**
+ * Where a lesson or a shared link starts when asked to start at `position` (piece seconds):
+ * there, unless no note begins at or after it, and then at the top. A piece played to its
+ * end, or paused on its last chord, has nothing left to play from where it stopped: a lesson
+ * opened there would be over before its first note, and a link made there would open on a
+ * finished piece.
+ */
+export function startingPoint(notes: PieceNotes, position: number): number {
+  const n = notes.count;
+  return n > 0 && position > 0 && position <= notes.start[n - 1] ? position : 0;
+}
+
 /** Note i as an object (tests, tools). */
 export function pieceNoteAt(t: PieceNotes, i: number): PieceNote {
   return {

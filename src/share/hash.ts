@@ -85,6 +85,12 @@ export interface DecodeResult {
   readonly messages: readonly string[];
   /** The hash held share-link keys (false for '', '#', or an ordinary '#section' anchor). */
   readonly found: boolean;
+  /**
+   * The link carried a piece, or an address for one, that cannot be used (its message is in
+   * `messages`): `state.piece` is then absent although the link meant one, and `state.start`
+   * and `state.lesson` were meant for that piece, not for the demo.
+   */
+  readonly pieceLost: boolean;
 }
 
 /** The keys of the format, in the order they are written (docs/share.md). */
@@ -278,18 +284,18 @@ export async function decodeShareHash(hash: string): Promise<DecodeResult> {
   try {
     return await decodeChecked(hash);
   } catch {
-    return { state: defaultShareState(), found: true, messages: ['This link could not be read, so Ayatsuri opened with its usual settings.'] };
+    return { state: defaultShareState(), found: true, pieceLost: false, messages: ['This link could not be read, so Ayatsuri opened with its usual settings.'] };
   }
 }
 
 async function decodeChecked(hash: string): Promise<DecodeResult> {
   const messages: string[] = [];
-  if (typeof hash !== 'string') return { state: defaultShareState(), messages, found: false };
+  if (typeof hash !== 'string') return { state: defaultShareState(), messages, found: false, pieceLost: false };
   if (hash.length > MAX_HASH_LENGTH) {
     messages.push(
       `This link is too long to open (${hash.length.toLocaleString('en-US')} characters; a link may hold at most ${MAX_HASH_LENGTH.toLocaleString('en-US')}), so Ayatsuri opened with its usual settings.`,
     );
-    return { state: defaultShareState(), messages, found: true };
+    return { state: defaultShareState(), messages, found: true, pieceLost: false };
   }
   const params = new URLSearchParams(hash.startsWith('#') ? hash.slice(1) : hash);
   let found = false;
@@ -299,7 +305,7 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
       break;
     }
   }
-  if (!found) return { state: defaultShareState(), messages, found };
+  if (!found) return { state: defaultShareState(), messages, found, pieceLost: false };
 
   const version = params.get(KEY.version);
   if (version !== null && version !== String(HASH_VERSION)) {
@@ -380,7 +386,8 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
     if (!checked.ok) messages.push(`${checked.message} The piece was not loaded.`);
     else state.piece = name === '' ? { kind: 'url', url: checked.url.href } : { kind: 'url', url: checked.url.href, name };
   }
-  return { state, messages, found };
+  const pieceLost = (midi !== null || url !== null) && state.piece === undefined;
+  return { state, messages, found, pieceLost };
 }
 
 /** The MIDI bytes of an `m` value, or the message saying why there are none. */

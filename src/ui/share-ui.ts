@@ -6,6 +6,7 @@
  * the link holds, the app opens: every part that cannot be used is a plain-text message
  * (textContent only) and its default, and a piece that does not load leaves the demo dancing.
  */
+import { startingPoint } from '../player/piece.ts';
 import { cleanName, decodeShareHash, encodeShareHash, fetchPiece, shareUrl, type LessonMode, type SharedPiece, type ShareState } from '../share/index.ts';
 import type { App } from './app.ts';
 import type { LoadedPiece, Playback } from './playback.ts';
@@ -86,7 +87,9 @@ export class ShareUI {
     const loaded = lesson.isOpen ? lesson.reference() : playback.current();
     // The built-in demo comes with the app: a link without a piece opens with it anyway.
     const shared = loaded === null || loaded.kind === 'demo' ? undefined : sharedPieceOf(loaded);
-    const start = lesson.isOpen ? lesson.startPosition : playback.player.position();
+    // A piece played to its end is shared from the top (startingPoint).
+    const piece = playback.player.piece;
+    const start = lesson.isOpen ? lesson.startPosition : piece !== null ? startingPoint(piece.notes, playback.player.position()) : 0;
     return this.share(shared?.piece, shared?.fallbackUrl, start, lesson.isOpen);
   }
 
@@ -170,8 +173,14 @@ export class ShareUI {
       let loaded = false;
       const piece = s.piece;
       if (piece === undefined) {
-        // Nothing to load: the demo, and a lesson on it once it is there.
         playback.playDemo();
+        if (r.pieceLost) {
+          // The link's piece could not be used (its message is shown): its start and lesson
+          // were meant for that piece, so the demo just dances, as when a download fails.
+          if (s.lesson) app.messages.show('warn', 'The lesson view was not opened, because the link’s piece did not load.');
+          return true;
+        }
+        // Nothing to load: the demo, and a lesson on it once it is there.
         this.afterLoad(() => this.finish(s, s.lesson));
         return true;
       }
@@ -221,7 +230,9 @@ export class ShareUI {
     const { playback, lesson } = this.ctx;
     const player = playback.player;
     if (s.tempo !== undefined) player.setRate(s.tempo);
-    if (s.start > 0) player.seek(Math.min(s.start, Math.max(0, player.duration - 0.05)));
+    // A link made at a piece's end (before links were made from the top there) opens at the top.
+    const start = player.piece !== null ? startingPoint(player.piece.notes, s.start) : 0;
+    if (start > 0) player.seek(start);
     if (openLesson) lesson.open(s.mode);
     else if (!player.playing) player.play();
   }

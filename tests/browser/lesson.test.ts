@@ -41,6 +41,8 @@ interface Diag {
   messages(): string[];
   piece(): { name: string; notes: number } | null;
   playing(): boolean;
+  position(): number;
+  shareLink(): string;
   lesson(): Lesson;
   lessonReport(): ReportNumbers | null;
   recorder(): { state: string; beatsLeft: number; startTime: number; take: { notes: number } | null; download: string | null };
@@ -131,6 +133,35 @@ describe('the lesson view (issue 5)', () => {
     expect((await lesson(page)).layout).toBe('ghost');
     await page.locator('.lesson-panel .panel-close').click();
     expect(await awaitedKeys(page), 'closing the lesson clears the mark').toEqual([]);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('once the piece has been played to its end, a link made then and a lesson opened then start from the top', async () => {
+    // A link made at the very end (7.7 s, after the last onset at 7.5 s), as earlier versions wrote it.
+    const late = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 7.7, lesson: false, piece: { kind: 'embedded', bytes: piece(), name: 'Scale lesson' } });
+    if (!late.ok) throw new Error(late.message);
+    const { page, context, errors } = await openApp(h, { hash: late.hash, midi: { mode: 'grant', devices: [KBD] } });
+    // From the top: earlier, it sat at its end, 7.7 s, and stopped at once.
+    await waitFor(page, () => window.__ayatsuri?.piece()?.name === 'Scale lesson' && window.__ayatsuri.playing() && window.__ayatsuri.position() < 7.5, 60_000, 'the shared piece plays, before its end');
+    // Play it to its end.
+    await page.locator('.tp-timeline').fill('7.8');
+    await waitFor(page, () => !window.__ayatsuri.playing(), 15_000, 'the piece ends');
+    expect(await page.evaluate(() => window.__ayatsuri.position())).toBeGreaterThan(7.5);
+    await page.locator('.share-button').click();
+    await waitFor(page, () => window.__ayatsuri.shareLink().startsWith('http'), 20_000, 'the link');
+    expect(new URLSearchParams((await page.evaluate(() => window.__ayatsuri.shareLink())).split('#')[1]).get('t'), 'the link starts at the top').toBe('0');
+    await page.locator('.share-panel .panel-close').click();
+    // The lesson opened now starts at the top too: the first note sets the teacher going, and
+    // it waits at the second, where before it reported the piece over.
+    await page.locator('.lesson-button').click();
+    await waitFor(page, () => window.__ayatsuri.lesson().open, 10_000, 'the lesson');
+    await connect(page);
+    await key(page, PITCHES[0], true);
+    await waitFor(page, () => window.__ayatsuri.lesson().waiting, 10_000, 'the teacher waits at the next note');
+    await key(page, PITCHES[0], false);
+    expect((await lesson(page)).position).toBeCloseTo(BEAT, 6);
+    expect(await page.locator('.lesson-status').getAttribute('data-state')).toBe('waiting');
     expect(errors).toEqual([]);
     await context.close();
   });

@@ -120,8 +120,8 @@ describe('share links (issue 5)', () => {
     await b.context.close();
   });
 
-  it('a piece in the link that is not valid base64 is named damaged, and the demo dances', async () => {
-    const { page, context, errors } = await openApp(h, { hash: '#v=1&n=Broken&m=%21%21not*base64%21%21' });
+  it('a piece in the link that is not valid base64 is named damaged, and the demo dances, with no lesson opened on it', async () => {
+    const { page, context, errors } = await openApp(h, { hash: '#v=1&n=Broken&m=%21%21not*base64%21%21&t=3&lesson=1' });
     await waitFor(page, () => /damaged/.test(document.getElementById('messages')?.textContent ?? ''), 60_000, 'the message shown on the page');
     // The message is shown under the control bar, never over its buttons (the bar wraps into
     // two rows at this width, and the sound button sits at the right end of one).
@@ -129,6 +129,10 @@ describe('share links (issue 5)', () => {
     expect(msgTop, 'the message starts below the bar').toBeGreaterThanOrEqual(barBottom);
     const messages = await opensSafely(page, errors);
     expect(messages.some((m) => /damaged/.test(m))).toBe(true);
+    // The lesson and the start were meant for the piece that did not load, as when a hosted
+    // piece cannot be fetched.
+    expect(messages.some((m) => /lesson view was not opened/.test(m))).toBe(true);
+    expect(await page.evaluate(() => (window.__ayatsuri as unknown as { lesson(): { open: boolean } }).lesson().open)).toBe(false);
     await context.close();
   });
 

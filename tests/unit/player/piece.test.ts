@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { parseMidi, writeMidi, type NoteToWrite, type SongToWrite } from '../../../src/midi/smf/index.ts';
-import { assignHands, handFromName, pieceFromMidi, type Piece } from '../../../src/player/piece.ts';
+import { assignHands, handFromName, makePieceNotes, pieceFromMidi, startingPoint, type Piece } from '../../../src/player/piece.ts';
 import { listNotes } from './helpers.ts';
 
 function load(song: SongToWrite): Piece {
@@ -110,5 +110,29 @@ describe('pieceFromMidi: notes, pedal and time', () => {
   it('keeps the sustain pedal with its channel', () => {
     const piece = load({ notes: run(0, 0, 60, 4), pedals: [{ time: 0.1, track: 0, channel: 0, down: true }, { time: 0.9, track: 0, channel: 0, down: false }] });
     expect(piece.pedals.map((p) => [+p.time.toFixed(3), p.down])).toEqual([[0.1, true], [0.9, false]]);
+  });
+});
+
+describe('startingPoint: where a lesson or a shared link starts', () => {
+  // Four notes; the last begins at 0.75 s and rings to 1.2 s.
+  const notes = makePieceNotes(
+    [0, 0.25, 0.5, 0.75].map((start, i) => ({ start, end: start + (i === 3 ? 0.45 : 0.2), pitch: 60 + i, velocity: 80, releaseVelocity: undefined, channel: 0, hand: undefined })),
+  );
+
+  it('starts where the player stands while a note is still to come', () => {
+    expect(startingPoint(notes, 0.3)).toBe(0.3);
+    expect(startingPoint(notes, 0.75), 'on the last onset itself').toBe(0.75);
+  });
+
+  it('starts at the top once the piece has been played to its end, or stands on its last chord', () => {
+    expect(startingPoint(notes, 1.2), 'at the end').toBe(0);
+    expect(startingPoint(notes, 0.9), 'inside the last, ringing note: nothing left to play').toBe(0);
+    expect(startingPoint(notes, 99)).toBe(0);
+  });
+
+  it('starts at the top for a position that is no position, and for a piece with no notes', () => {
+    expect(startingPoint(notes, -1)).toBe(0);
+    expect(startingPoint(notes, Number.NaN)).toBe(0);
+    expect(startingPoint(makePieceNotes([]), 0.5)).toBe(0);
   });
 });

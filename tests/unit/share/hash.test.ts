@@ -168,6 +168,7 @@ describe('decoding an ordinary or empty hash', () => {
     expect(r.messages).toEqual([]);
     expect(r.state.settings.build).toBe('male');
     expect(r.state.start).toBe(3);
+    expect(r.pieceLost, 'a link with no piece lost none').toBe(false);
   });
 
   it('ignores unknown keys without a message, and reads the first of a repeated key', async () => {
@@ -257,6 +258,7 @@ describe('hostile and broken links open with safe defaults and one message per b
     for (const u of ['javascript:alert(document.cookie)', 'data:text/html,%3Cscript%3Ealert(1)%3C/script%3E', 'http://example.org/a.mid', 'file:///etc/passwd', 'not a url']) {
       const r = await decodeShareHash(`#v=1&u=${encodeURIComponent(u)}`);
       expect(r.state.piece).toBeUndefined();
+      expect(r.pieceLost, 'the link meant a piece').toBe(true);
       expect(r.messages).toHaveLength(1);
       expect(r.messages[0]).toMatch(/not loaded/);
     }
@@ -267,6 +269,7 @@ describe('hostile and broken links open with safe defaults and one message per b
     for (const bad of [good.slice(0, good.length - 1), good.slice(0, good.length - 40), good.replace(/&m=(.{10})./, '&m=$1!'), '#m=', '#m=%%%%']) {
       const r = await decodeShareHash(bad);
       expect(r.state.piece).toBeUndefined();
+      expect(r.pieceLost, 'the link meant a piece').toBe(true);
       expect(r.messages).toHaveLength(1);
       expect(r.messages[0]).toMatch(/damaged/);
       expectValidState(r.state);
@@ -308,6 +311,7 @@ describe('hostile and broken links open with safe defaults and one message per b
     const good = await encoded({ ...LESSON, piece: { kind: 'embedded', bytes: DEMO, name: 'Demo' } });
     const r = await decodeShareHash(`${good}&u=https://example.org/other.mid`);
     expect(r.state.piece?.kind).toBe('embedded');
+    expect(r.pieceLost).toBe(false);
     expect(r.messages).toHaveLength(1);
   });
 
