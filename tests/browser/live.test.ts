@@ -231,6 +231,27 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('after a pick with the mouse in a drop-down, the space bar and the computer keys play again', async () => {
+    const { page, context, errors } = await openApp(h);
+    await ready(page);
+    type More = { playing(): boolean; settings(): { build: string } };
+    await page.locator('#bar .settings summary').click();
+    await page.locator('#set-build').click();
+    await page.selectOption('#set-build', 'male');
+    await waitFor(page, () => (window.__ayatsuri as unknown as { settings(): { build: string } }).settings().build === 'male', 10_000, 'the male build chosen');
+    // A list that kept the focus would open on the space bar, and jump to "Female" on F.
+    await page.keyboard.press('Space');
+    await waitFor(page, () => (window.__ayatsuri as unknown as { playing(): boolean }).playing(), 5_000, 'the space bar plays the demo');
+    const sent = await page.evaluate(() => window.__ayatsuri.eventsSent());
+    await page.keyboard.down('KeyF');
+    await page.waitForFunction((before) => window.__ayatsuri.eventsSent() > before, sent, { timeout: 5_000 });
+    await page.keyboard.up('KeyF');
+    expect(await page.evaluate(() => (window.__ayatsuri as unknown as More).settings().build), 'F played a note, and left the build alone').toBe('male');
+    expect(await page.evaluate(() => document.activeElement?.tagName)).not.toBe('SELECT');
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('does not play notes while typing in a form field', async () => {
     const { page, context } = await openApp(h);
     await ready(page);
