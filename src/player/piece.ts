@@ -98,6 +98,19 @@ export function startingPoint(notes: PieceNotes, position: number): number {
   return n > 0 && position > 0 && position <= notes.start[n - 1] ? position : 0;
 }
 
+/**
+ * What to tell the user when a file gives the puppet nothing to dance, in sentences: why, when
+ * the file says (only drum notes, which are not danced; or the parser's first warning, such
+ * as a file cut short before its first note), else just that it holds no notes.
+ */
+export function nothingToDance(name: string, piece: Piece, warnings: readonly string[]): string {
+  if (piece.skippedDrumNotes > 0) {
+    return `“${name}” holds only drum notes (${piece.skippedDrumNotes} on channel 10), and the puppet does not dance to drums.`;
+  }
+  const why = warnings.length > 0 ? ` ${warnings[0]}` : '';
+  return `“${name}” holds no notes to dance to.${why}`;
+}
+
 /** Note i as an object (tests, tools). */
 export function pieceNoteAt(t: PieceNotes, i: number): PieceNote {
   return {

@@ -6,7 +6,7 @@
 import { audioToPageTime } from '../audio/clock.ts';
 import { parseMidi } from '../midi/smf/index.ts';
 import type { MidiFile } from '../midi/smf/index.ts';
-import { pieceFromMidi } from '../player/piece.ts';
+import { nothingToDance, pieceFromMidi } from '../player/piece.ts';
 import { Player } from '../player/player.ts';
 import { createTransportUI, type TransportUI } from '../player/transport-ui.ts';
 import type { App } from './app.ts';
@@ -89,7 +89,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     }
     const piece = pieceFromMidi(r.file, { name });
     if (piece.notes.count === 0) {
-      app.messages.show('error', `“${name}” holds no notes to dance to. The current piece plays on.`);
+      app.messages.show('error', `${nothingToDance(name, piece, r.file.warnings)} The current piece plays on.`);
       return false;
     }
     for (const w of r.file.warnings.slice(0, 3)) app.messages.show('warn', `${name}: ${w}`);

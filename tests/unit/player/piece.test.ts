@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { parseMidi, writeMidi, type NoteToWrite, type SongToWrite } from '../../../src/midi/smf/index.ts';
-import { assignHands, handFromName, makePieceNotes, pieceFromMidi, startingPoint, type Piece } from '../../../src/player/piece.ts';
+import { assignHands, handFromName, makePieceNotes, nothingToDance, pieceFromMidi, startingPoint, type Piece } from '../../../src/player/piece.ts';
 import { listNotes } from './helpers.ts';
 
 function load(song: SongToWrite): Piece {
@@ -134,5 +134,37 @@ describe('startingPoint: where a lesson or a shared link starts', () => {
     expect(startingPoint(notes, -1)).toBe(0);
     expect(startingPoint(notes, Number.NaN)).toBe(0);
     expect(startingPoint(makePieceNotes([]), 0.5)).toBe(0);
+  });
+});
+
+describe('nothingToDance: why a file gives the puppet nothing to dance', () => {
+  const parsed = (bytes: Uint8Array) => {
+    const r = parseMidi(bytes);
+    if (!r.ok) throw new Error(r.error.message);
+    return { piece: pieceFromMidi(r.file, { name: 'x' }), warnings: r.file.warnings };
+  };
+
+  it('names drums when every note is on the drum channel (issue 4: drums are not danced)', () => {
+    const drums = run(0, 9, 36, 5);
+    const { piece, warnings } = parsed(writeMidi({ notes: drums }));
+    expect(piece.notes.count).toBe(0);
+    expect(nothingToDance('beat.mid', piece, warnings)).toBe('“beat.mid” holds only drum notes (5 on channel 10), and the puppet does not dance to drums.');
+  });
+
+  it('gives the parser’s reason when a file is cut short before its first note', () => {
+    const whole = writeMidi({ notes: run(0, 0, 60, 8, 1) });
+    // Cut just before the first note-on's status byte.
+    const { piece, warnings } = parsed(whole.subarray(0, whole.indexOf(0x90)));
+    expect(piece.notes.count).toBe(0);
+    expect(warnings.length).toBeGreaterThan(0);
+    const text = nothingToDance('cut.mid', piece, warnings);
+    expect(text.startsWith('“cut.mid” holds no notes to dance to. ')).toBe(true);
+    expect(text).toMatch(/cut short/);
+  });
+
+  it('says only that there are no notes when the file is whole and simply empty', () => {
+    const { piece, warnings } = parsed(writeMidi({ notes: [] }));
+    expect(warnings).toEqual([]);
+    expect(nothingToDance('empty.mid', piece, warnings)).toBe('“empty.mid” holds no notes to dance to.');
   });
 });
