@@ -91,15 +91,18 @@ function isAccessLike(x: unknown): x is MidiAccessLike {
   return typeof inputs === 'object' && inputs !== null && typeof (inputs as { forEach?: unknown }).forEach === 'function';
 }
 
+/** The connect button's label after a refusal or failure: the messages below tell the user to press it. */
+export const RETRY_LABEL = 'Try MIDI again';
+
 /** A sentence for the user from why `requestMIDIAccess` failed. */
 export function describeMidiError(err: unknown): string {
   const name = typeof err === 'object' && err !== null ? String((err as { name?: unknown }).name ?? '') : '';
   const detail = typeof err === 'object' && err !== null ? String((err as { message?: unknown }).message ?? '') : String(err);
   if (name === 'NotAllowedError' || name === 'SecurityError') {
-    return 'MIDI access was refused. Allow MIDI for this site in the browser’s site settings, then press Connect again.';
+    return `MIDI access was refused. Allow MIDI for this site in the browser’s site settings, then press “${RETRY_LABEL}”.`;
   }
   if (name === 'InvalidStateError' || name === 'AbortError') {
-    return 'The MIDI system could not be opened (another program may be using it). Close it and press Connect again.';
+    return `The MIDI system could not be opened (another program may be using it). Close it and press “${RETRY_LABEL}”.`;
   }
   return detail === '' ? 'MIDI could not start.' : `MIDI could not start: ${detail}`;
 }
@@ -424,7 +427,7 @@ export function createMidiControl(container: HTMLElement, midi: MidiInput): Midi
     status.title = s.kind === 'connected' ? s.inputs.map((i) => i.name).join('\n') : '';
     button.hidden = s.kind === 'connected' || s.kind === 'no-devices' || s.kind === 'unsupported';
     button.disabled = s.kind === 'requesting';
-    button.textContent = s.kind === 'denied' ? 'Try MIDI again' : 'Connect MIDI';
+    button.textContent = s.kind === 'denied' ? RETRY_LABEL : 'Connect MIDI';
     if (s.kind !== 'connected' || s.inputs.length < 2) {
       select.hidden = true;
       return;

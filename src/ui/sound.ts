@@ -59,7 +59,7 @@ export class Sound {
       this.indicator.toggleAttribute('data-failed', p.failed > 0);
       return;
     }
-    this.indicator.textContent = `Piano samples ${Math.round((100 * p.loaded) / Math.max(1, p.total))} %`;
+    this.indicator.textContent = `Piano samples ${Math.round((100 * p.loaded) / Math.max(1, p.total))}\u00a0%`;
   }
 
   /** Make or resume the AudioContext: call only from a user gesture. */

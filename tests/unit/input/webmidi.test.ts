@@ -1,5 +1,5 @@
 import { afterEach, describe, expect, it, vi } from 'vitest';
-import { describeMidiError, describeMidiState, MidiInput, type MidiState } from '../../../src/midi/webmidi.ts';
+import { describeMidiError, describeMidiState, MidiInput, RETRY_LABEL, type MidiState } from '../../../src/midi/webmidi.ts';
 import type { PerformanceEvent } from '../../../src/midi/events.ts';
 
 // A fake of the Web MIDI members MidiInput uses, as a test page would install it at
@@ -95,6 +95,12 @@ describe('MidiInput: permission and support', () => {
     await expect(midi.connect()).resolves.toBeUndefined();
     expect(midi.state.kind).toBe('denied');
     expect(describeMidiError(new Error('boom'))).toBe('MIDI could not start: boom');
+  });
+
+  it('tells a refused user to press the button by the name it then shows', () => {
+    for (const name of ['NotAllowedError', 'SecurityError', 'InvalidStateError', 'AbortError']) {
+      expect(describeMidiError(Object.assign(new Error('x'), { name })), name).toContain(`press “${RETRY_LABEL}”`);
+    }
   });
 });
 
