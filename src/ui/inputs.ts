@@ -6,7 +6,7 @@
 import type { PerformanceEvent } from '../midi/events.ts';
 import { MidiInput, createMidiControl, type MidiInputInfo, type MidiState } from '../midi/webmidi.ts';
 import type { App } from './app.ts';
-import { ComputerKeyboard, attachComputerKeyboard } from './keys.ts';
+import { ComputerKeyboard, attachComputerKeyboard, keyboardStatusText } from './keys.ts';
 import { Piano } from './piano.ts';
 import type { Sound } from './sound.ts';
 
@@ -23,7 +23,15 @@ function namesOf(s: MidiState): MidiInputInfo[] {
 export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): LiveInputs {
   const send = (e: PerformanceEvent): void => app.input(e);
   const piano = new Piano(keysEl, { onEvent: send });
-  const keyboard = new ComputerKeyboard(send, () => piano.setKeyLabels(keyboard.labelFor));
+  // The keyboard's loudness and pedal are shown from its first use on (not before: a
+  // MIDI or touch player has no use for them).
+  let keysUsed = false;
+  const showKeys = (): void => piano.setStatus(keysUsed ? keyboardStatusText(keyboard) : null);
+  const keyboard = new ComputerKeyboard(send, () => {
+    piano.setKeyLabels(keyboard.labelFor);
+    keysUsed = true;
+    showKeys();
+  });
   piano.setKeyLabels(keyboard.labelFor);
   attachComputerKeyboard(keyboard, window);
 
@@ -46,6 +54,10 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
   app.onInput((e) => {
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
     if (e.source === 'keys' || e.source === 'screen') sound.voice?.play(e);
+    if (e.source === 'keys' && !keysUsed) {
+      keysUsed = true;
+      showKeys();
+    }
   });
   piano.setSplit(app.currentSettings.split);
   app.onSettings((s) => piano.setSplit(s.split));

@@ -58,6 +58,14 @@ export const VELOCITY_LEVELS: readonly number[] = [14, 28, 42, 56, 71, 85, 99, 1
 /** Level 7 (velocity 99): a firm mezzo-forte, lively enough to make the puppet move. */
 export const DEFAULT_VELOCITY_LEVEL = 7;
 
+/**
+ * What the on-screen piano says about the computer keyboard once it is played: its loudness
+ * (1–9, set with the digits or C / V) and the sustain pedal (Shift), which nothing else shows.
+ */
+export function keyboardStatusText(s: Pick<KeyboardSettings, 'velocityLevel' | 'pedalDown'>): string {
+  return `Loudness ${s.velocityLevel} of ${VELOCITY_LEVELS.length}${s.pedalDown ? ' · Pedal down' : ''}`;
+}
+
 /** The note a code plays with the base C at `baseNote`, or null for a non-note key. */
 export function noteForCode(code: string, baseNote: number): number | null {
   const off = OFFSET_BY_CODE.get(code);

@@ -230,6 +230,9 @@ const CSS = `
 .ay-piano-split.at-row-start .ay-piano-split-tag { left: 0; border-radius: 0 0 4px 0; }
 .ay-piano-split-tag { position: absolute; top: 0; left: -14px; width: 28px; text-align: center; font: 700 9px/14px system-ui, sans-serif;
   color: #121318; background: #d9a75b; border-radius: 0 0 4px 4px; letter-spacing: 0.08em; }
+.ay-piano-status { position: absolute; top: 6px; right: 8px; z-index: 3; pointer-events: none; padding: 1px 7px; border-radius: 9px;
+  font: 600 11px/16px system-ui, sans-serif; color: #f4e6cf; background: rgba(18, 19, 24, 0.82); border: 1px solid #4a3f36; white-space: nowrap; }
+.ay-piano-status[hidden] { display: none; }
 `;
 
 /** The window's height (Infinity outside a browser, where nothing is drawn). */
@@ -260,6 +263,7 @@ export class Piano {
   readonly element: HTMLDivElement;
   private readonly keysEl: HTMLDivElement;
   private readonly splitEl: HTMLDivElement;
+  private readonly statusEl: HTMLDivElement;
   /** Top to bottom: one row, or two on a narrow screen (chooseRows). */
   private rows: PianoLayout[];
   private rowEls: HTMLDivElement[] = [];
@@ -307,7 +311,11 @@ export class Piano {
     tag.className = 'ay-piano-split-tag';
     tag.textContent = 'L R';
     this.splitEl.append(tag);
-    this.element.append(this.keysEl);
+    this.statusEl = document.createElement('div');
+    this.statusEl.className = 'ay-piano-status';
+    this.statusEl.setAttribute('role', 'status');
+    this.statusEl.hidden = true;
+    this.element.append(this.keysEl, this.statusEl);
     container.append(this.element);
     this.build();
 
@@ -433,6 +441,12 @@ export class Piano {
       const h = this.hintEls[n];
       if (h !== null) h.textContent = labelFor?.(n) ?? '';
     }
+  }
+
+  /** A line over the keys' top right corner (the computer keyboard's loudness and pedal), or none. */
+  setStatus(text: string | null): void {
+    this.statusEl.hidden = text === null;
+    this.statusEl.textContent = text ?? '';
   }
 
   /** Show another range (fixed from now on). */

@@ -171,10 +171,19 @@ describe('live play moves the puppet (issue 3)', () => {
     const { page, context } = await openApp(h);
     await ready(page);
     const hand0 = await meanHighest(page, 'handL', 'handR');
+    const status = page.locator('.ay-piano-status');
+    expect(await status.isVisible(), 'no keyboard status before the keys are used').toBe(false);
     await page.keyboard.down('KeyK'); // K = C5 on the default octave
     await page.waitForTimeout(400);
     expect((await meanHighest(page, 'handL', 'handR')) - hand0, 'computer key K lifts a hand').toBeGreaterThan(0.08);
     await page.keyboard.up('KeyK');
+    // The piano shows the keyboard's loudness and pedal from then on.
+    expect(await status.innerText()).toBe('Loudness 7 of 9');
+    await page.keyboard.press('Digit9');
+    await page.keyboard.down('Shift');
+    expect(await status.innerText()).toBe('Loudness 9 of 9 · Pedal down');
+    await page.keyboard.up('Shift');
+    expect(await status.innerText()).toBe('Loudness 9 of 9');
     await page.waitForTimeout(2500);
     const foot0 = await meanHighest(page, 'footL', 'footR');
     const key = page.locator('[data-note="36"]');

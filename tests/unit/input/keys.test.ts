@@ -2,7 +2,9 @@ import { describe, expect, it } from 'vitest';
 import {
   ComputerKeyboard,
   DEFAULT_BASE_NOTE,
+  DEFAULT_VELOCITY_LEVEL,
   isTypingTarget,
+  keyboardStatusText,
   keyLabelForNote,
   MAX_BASE_NOTE,
   MIN_BASE_NOTE,
@@ -192,5 +194,19 @@ describe('isTypingTarget (keys do not play while typing in a form)', () => {
     expect(isTypingTarget({ tagName: 'BODY', isContentEditable: false })).toBe(false);
     expect(isTypingTarget({})).toBe(false);
     expect(isTypingTarget(null)).toBe(false);
+  });
+});
+
+describe('what the on-screen piano says about the computer keyboard', () => {
+  it('follows the loudness keys and the Shift pedal as they are pressed', () => {
+    const kb = new ComputerKeyboard(() => {});
+    expect(keyboardStatusText(kb)).toBe(`Loudness ${DEFAULT_VELOCITY_LEVEL} of 9`);
+    kb.keyDown('Digit3', 0);
+    expect(keyboardStatusText(kb)).toBe('Loudness 3 of 9');
+    kb.keyDown('KeyV', 0.1);
+    kb.keyDown('ShiftLeft', 0.2);
+    expect(keyboardStatusText(kb)).toBe('Loudness 4 of 9 · Pedal down');
+    kb.keyUp('ShiftLeft', 0.3);
+    expect(keyboardStatusText(kb)).toBe('Loudness 4 of 9');
   });
 });
