@@ -26,6 +26,7 @@ const playback = attachPlayback(app, inputs, sound, { demo: false });
 
 // Issue 5: lesson view, recording, share links (docs/lesson-ui.md).
 const panels = need('panels');
+app.followPanels(panels);
 const lessonSlot = app.bar.lessonSlot;
 const lesson = new LessonView(app, playback, lessonSlot, panels, (notes) => inputs.piano.setAwaited(notes));
 const share = new ShareUI({ app, playback, lesson }, lessonSlot, panels);

@@ -139,3 +139,51 @@ export function fitShadow(box: Box3, lightDistance: number): ShadowFit {
   const radius = box.getSize(_p).length() / 2;
   return { halfSize: radius, near: Math.max(0.01, lightDistance - radius), far: lightDistance + radius, lightDistance };
 }
+
+/** A rectangle on the canvas, CSS px from its top-left corner. */
+export interface ScreenRect {
+  readonly left: number;
+  readonly top: number;
+  readonly right: number;
+  readonly bottom: number;
+}
+
+/** How much of the canvas the page's floating UI covers, CSS px from each edge. */
+export interface Insets {
+  readonly top: number;
+  readonly left: number;
+  readonly bottom: number;
+}
+
+/**
+ * The least of the canvas's width or height (after the bar) that sideInsets() will frame the
+ * puppet in: below this a panel is better left over the puppet, for the user to close.
+ */
+export const MIN_FRAME_SHARE = 0.4;
+
+/**
+ * Where to frame the puppet on a w × h canvas whose top `top` px the control bar covers, when
+ * a panel (a lesson, a share link: `panel`) floats at the canvas's bottom left, and the puppet,
+ * framed below the bar alone, would appear at `shown`.
+ *
+ * If the panel leaves `shown` free (a desktop's wide stage), nothing changes. If it covers part
+ * of it (a phone), the puppet is framed in the larger free part: above the panel (held
+ * upright: the panel spans the width) or right of it (on its side: the panel takes the left
+ * half of a short stage). A part under MIN_FRAME_SHARE of the width, or of the height below the
+ * bar, is not used; if neither is usable, the panel stays over the puppet.
+ */
+export function sideInsets(w: number, h: number, top: number, panel: ScreenRect | null, shown: ScreenRect): Insets {
+  const none: Insets = { top, left: 0, bottom: 0 };
+  if (panel === null || !(w > 0) || !(h > top)) return none;
+  const overlaps = panel.left < shown.right && panel.right > shown.left && panel.top < shown.bottom && panel.bottom > shown.top;
+  if (!overlaps) return none;
+  const below = h - top;
+  // Above the panel: the full width, from the bar down to the panel's top.
+  const aboveH = Math.min(below, Math.max(0, panel.top - top));
+  const aboveArea = aboveH >= MIN_FRAME_SHARE * below ? w * aboveH : 0;
+  // Right of the panel: the full height below the bar.
+  const rightW = Math.min(w, Math.max(0, w - panel.right));
+  const rightArea = rightW >= MIN_FRAME_SHARE * w ? rightW * below : 0;
+  if (aboveArea === 0 && rightArea === 0) return none;
+  return aboveArea >= rightArea ? { top, left: 0, bottom: h - top - aboveH } : { top, left: w - rightW, bottom: 0 };
+}

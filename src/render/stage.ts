@@ -30,6 +30,8 @@ import {
   frameDistance,
   orbitToPosition,
   positionToOrbit,
+  type ScreenRect,
+  sideInsets,
 } from './framing.ts';
 import { expandByPose } from './pose.ts';
 import type { RenderPuppet } from './puppetShape.ts';
@@ -110,6 +112,13 @@ const GHOST_OPACITY: Readonly<Record<Exclude<GhostMode, 'off'>, number>> = { bes
 /** Above the control: the handle and a little headroom, so framing never cuts the cross. */
 const CONTROL_HEADROOM = 0.14;
 const FOV = 38;
+/**
+ * The margin (m) round the puppets' rest extent inside which an open panel counts as covering
+ * them (setOccluder). The dance swings hands and feet further (the demo's p95 is 0.3 m beyond
+ * the rest extent), but a margin that wide also reframed a 1280 px desktop, whose lesson panel
+ * stands clear of both puppets, and made them a fifth smaller for nothing.
+ */
+const OVERLAP_REACH = 0.12;
 
 export class Stage {
   readonly canvas: HTMLCanvasElement;
@@ -129,8 +138,13 @@ export class Stage {
   private autoFrame = true;
   /** CSS px at the canvas's top that the control bar covers (setTopInset). */
   private topInset = 0;
-  /** The canvas width, height and inset the camera's projection was last set for. */
-  private readonly projected = [0, 0, -1];
+  /** Where the open panels float on the canvas (setOccluder), or null. */
+  private occluder: ScreenRect | null = null;
+  /** CSS px at the canvas's left and bottom the puppet is framed clear of, for the panels (frame()). */
+  private sideLeft = 0;
+  private sideBottom = 0;
+  /** The canvas width, height and insets (top, left, bottom) the camera's projection was last set for. */
+  private readonly projected = [0, 0, -1, -1, -1];
   private readonly resizeObserver: ResizeObserver | null;
   private readonly raycaster = new Raycaster();
   private readonly hits: Intersection<Object3D>[] = [];
@@ -317,18 +331,41 @@ export class Stage {
     if (w > 0 && h > 0 && this.applyProjection(w, h) && this.autoFrame) this.frame();
   }
 
+  /**
+   * Where the page's panels (lesson, share link, take) float over the canvas, in CSS px from
+   * its top-left corner, or null when none is open. Where they would cover the puppet (a
+   * phone's small stage), the next framing fits the puppet clear of them (sideInsets); on a
+   * wide stage they leave it free and nothing changes. A view the user has chosen is kept.
+   */
+  setOccluder(rect: ScreenRect | null): void {
+    if (this.disposed) return;
+    const r = rect === null || !(rect.right > rect.left && rect.bottom > rect.top)
+      ? null
+      : { left: Math.round(rect.left), top: Math.round(rect.top), right: Math.round(rect.right), bottom: Math.round(rect.bottom) };
+    const o = this.occluder;
+    if (r === o || (r !== null && o !== null && r.left === o.left && r.top === o.top && r.right === o.right && r.bottom === o.bottom)) return;
+    this.occluder = r;
+    if (this.autoFrame) this.frame();
+  }
+
   /** Sets the camera's aspect and view offset for a w × h canvas; true when they changed. */
   private applyProjection(w: number, h: number): boolean {
     const inset = Math.min(this.topInset, Math.floor(h * MAX_TOP_INSET));
+    const left = Math.min(this.sideLeft, w - 1);
+    const bottom = Math.min(this.sideBottom, h - inset - 1);
     const p = this.projected;
-    if (p[0] === w && p[1] === h && p[2] === inset) return false;
+    if (p[0] === w && p[1] === h && p[2] === inset && p[3] === left && p[4] === bottom) return false;
     p[0] = w;
     p[1] = h;
     p[2] = inset;
-    const visible = h - inset;
-    this.camera.aspect = w / visible;
-    // The frame the framing fits (w × visible) sits at the bottom of the canvas (w × h).
-    if (inset > 0) this.camera.setViewOffset(w, visible, 0, -inset, w, h);
+    p[3] = left;
+    p[4] = bottom;
+    const visibleW = w - left;
+    const visible = h - inset - bottom;
+    this.camera.aspect = visibleW / visible;
+    // The frame the framing fits (visibleW × visible) sits below the bar and clear of the
+    // panels; the canvas (w × h) extends it up, left and down, so the theatre fills it.
+    if (inset > 0 || left > 0 || bottom > 0) this.camera.setViewOffset(visibleW, visible, -left, -inset, w, h);
     else this.camera.clearViewOffset();
     this.camera.updateProjectionMatrix();
     // OrbitControls sizes a pan step from the fov and the canvas height, but the fov now
@@ -350,6 +387,48 @@ export class Stage {
       box.min.x -= BESIDE_SPACING / 2;
       box.max.x += BESIDE_SPACING / 2;
     }
+    // Framed below the bar first; then, if an open panel covers that picture, clear of it.
+    const w = this.container.clientWidth;
+    const h = this.container.clientHeight;
+    this.sideLeft = 0;
+    this.sideBottom = 0;
+    if (w > 0 && h > 0) this.applyProjection(w, h);
+    this.aim(box);
+    if (this.occluder === null || !(w > 0 && h > 0)) return;
+    const top = Math.min(this.topInset, Math.floor(h * MAX_TOP_INSET));
+    const side = sideInsets(w, h, top, this.occluder, this.screenRectOf(box, OVERLAP_REACH, w, h));
+    if (side.left === 0 && side.bottom === 0) return;
+    this.sideLeft = side.left;
+    this.sideBottom = side.bottom;
+    this.applyProjection(w, h);
+    this.aim(box);
+  }
+
+  /**
+   * The canvas rectangle (CSS px) that `box`, grown by `grow` m sideways, covers from the
+   * camera as it is now.
+   */
+  private screenRectOf(box: Box3, grow: number, w: number, h: number): ScreenRect {
+    this.camera.updateMatrixWorld();
+    let left = Infinity;
+    let top = Infinity;
+    let right = -Infinity;
+    let bottom = -Infinity;
+    for (let i = 0; i < 8; i++) {
+      const v = this.tmp.set(i & 1 ? box.max.x + grow : box.min.x - grow, i & 2 ? box.max.y : box.min.y, i & 4 ? box.max.z + grow : box.min.z - grow);
+      v.project(this.camera);
+      const x = ((v.x + 1) / 2) * w;
+      const y = ((1 - v.y) / 2) * h;
+      if (x < left) left = x;
+      if (x > right) right = x;
+      if (y < top) top = y;
+      if (y > bottom) bottom = y;
+    }
+    return { left, top, right, bottom };
+  }
+
+  /** Points the camera at `box` from the current azimuth and elevation, so that it fits. */
+  private aim(box: Box3): void {
     const cur = this.getCamera();
     const target = box.getCenter(this.tmp);
     const distance = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);

@@ -141,6 +141,47 @@ export class App {
     update();
   }
 
+  /**
+   * The panels (lesson, share link, take) float at the stage's bottom left. On a phone they
+   * would cover the puppet, so the stage is told where they are (Stage.setOccluder) and frames
+   * the puppet clear of them. Followed on their size and on any panel shown or hidden, in the
+   * next frame (so a panel that opens and fills in moves the camera once).
+   */
+  followPanels(panels: HTMLElement): void {
+    let pending = false;
+    const update = (): void => {
+      pending = false;
+      const stage = this.els.stage.getBoundingClientRect();
+      let left = Infinity;
+      let top = Infinity;
+      let right = -Infinity;
+      let bottom = -Infinity;
+      for (const c of panels.children) {
+        if (!(c instanceof HTMLElement) || c.hidden) continue;
+        const r = c.getBoundingClientRect();
+        if (r.width <= 0 || r.height <= 0) continue;
+        left = Math.min(left, r.left);
+        top = Math.min(top, r.top);
+        right = Math.max(right, r.right);
+        bottom = Math.max(bottom, r.bottom);
+      }
+      this.stage?.setOccluder(right > left ? { left: left - stage.left, top: top - stage.top, right: right - stage.left, bottom: bottom - stage.top } : null);
+    };
+    const schedule = (): void => {
+      if (pending) return;
+      pending = true;
+      requestAnimationFrame(update);
+    };
+    if (typeof ResizeObserver !== 'undefined') {
+      const ro = new ResizeObserver(schedule);
+      ro.observe(panels);
+      ro.observe(this.els.stage);
+    }
+    new MutationObserver(schedule).observe(panels, { childList: true, subtree: true, attributes: true, attributeFilter: ['hidden'] });
+    window.addEventListener('resize', schedule);
+    schedule();
+  }
+
   private showNoWebGL(reason: string): void {
     const box = document.createElement('div');
     box.className = 'no-webgl';

@@ -185,10 +185,32 @@ describe('the lesson view (issue 5)', () => {
     const inside = (pts: ([number, number] | null)[]) => pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
     expect(inside(await corners(0)), 'the student puppet in the picture').toBe(true);
     expect(inside(await corners(BESIDE_SPACING)), 'the teacher puppet in the picture').toBe(true);
+    // Neither is behind the lesson panel, which floats over the stage's bottom left: the
+    // puppets are framed above it (held upright) or right of it (on its side).
+    const clearOfPanel = async (pts: ([number, number] | null)[]): Promise<boolean> => {
+      const canvas = (await page.locator('#stage canvas').boundingBox())!;
+      const panel = (await page.locator('.lesson-panel').boundingBox())!;
+      const xs = pts.map((q) => q![0] + canvas.x);
+      const ys = pts.map((q) => q![1] + canvas.y);
+      return Math.max(...xs) <= panel.x || Math.min(...xs) >= panel.x + panel.width || Math.max(...ys) <= panel.y || Math.min(...ys) >= panel.y + panel.height;
+    };
+    expect(await clearOfPanel(await corners(0)), 'the student clear of the lesson panel').toBe(true);
+    expect(await clearOfPanel(await corners(BESIDE_SPACING)), 'the teacher clear of the lesson panel').toBe(true);
     const wide = await corners(0);
     // The lesson asks for Record, so a phone's folded bar keeps it while the lesson is open.
     expect(await page.locator('#bar .bar-more').getAttribute('aria-expanded'), 'the bar is folded').toBe('false');
     expect(await page.locator('#bar .rec-button').isVisible(), 'Record in the folded bar during a lesson').toBe(true);
+    // On its side, the panel takes the left of a short stage: the puppets move right of it.
+    await page.setViewportSize({ width: 740, height: 390 });
+    await waitFor(page, () => document.querySelector('.ay-piano')?.getAttribute('data-rows') === '1', 10_000, 'one row of keys');
+    await page.waitForTimeout(800);
+    expect(await clearOfPanel(await corners(0)), 'on its side, the student clear of the panel').toBe(true);
+    expect(await clearOfPanel(await corners(BESIDE_SPACING)), 'on its side, the teacher clear of the panel').toBe(true);
+    const sideBox = (await page.locator('#stage canvas').boundingBox())!;
+    expect((await corners(0)).every((q) => q !== null && q[0] >= 0 && q[0] <= sideBox.width && q[1] >= 0 && q[1] <= sideBox.height), 'and in the picture').toBe(true);
+    await page.setViewportSize({ width: 390, height: 740 });
+    await waitFor(page, () => document.querySelector('.ay-piano')?.getAttribute('data-rows') === '2', 10_000, 'two rows again');
+    await page.waitForTimeout(800);
     await page.locator('.lesson-panel .panel-close').click();
     await page.waitForTimeout(500);
     expect(await page.locator('#bar .rec-button').isVisible(), 'folded away after it').toBe(false);

@@ -1,6 +1,6 @@
 import { Box3, OrthographicCamera, PerspectiveCamera, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
-import { CAMERA_LIMITS, type CameraState, clampCamera, fitShadow, frameDistance, orbitToPosition, positionToOrbit } from '../../../src/render/framing.ts';
+import { CAMERA_LIMITS, type CameraState, clampCamera, fitShadow, frameDistance, MIN_FRAME_SHARE, orbitToPosition, positionToOrbit, sideInsets } from '../../../src/render/framing.ts';
 import { KEY_DIRECTION, KEY_DISTANCE } from '../../../src/render/theatre.ts';
 
 const FALLBACK: CameraState = { azimuth: 0.3, elevation: 0.1, distance: 3, target: [0, 1, 0] };
@@ -101,5 +101,38 @@ describe('shadow camera fitted to the puppet', () => {
     }
     // Not wastefully large: the frustum is no wider than the box's diagonal.
     expect(2 * fit.halfSize).toBeLessThanOrEqual(box.getSize(new Vector3()).length() + 1e-9);
+  });
+});
+
+describe('framing the puppet clear of an open panel (sideInsets)', () => {
+  // Canvas sizes and panel places as the app has them (CSS px, canvas coordinates).
+  const phoneUp = { w: 390, h: 544, top: 48, panel: { left: 8, top: 406, right: 332, bottom: 536 } };
+  const phoneSide = { w: 740, h: 298, top: 48, panel: { left: 8, top: 160, right: 332, bottom: 290 } };
+
+  it('leaves the framing alone when the panel does not cover the puppet (a desktop)', () => {
+    const shown = { left: 470, top: 150, right: 830, bottom: 640 };
+    expect(sideInsets(1280, 676, 112, { left: 12, top: 524, right: 408, bottom: 664 }, shown)).toEqual({ top: 112, left: 0, bottom: 0 });
+    expect(sideInsets(1280, 676, 112, null, shown)).toEqual({ top: 112, left: 0, bottom: 0 });
+  });
+
+  it('frames above the panel on a phone held upright, where the panel spans the width', () => {
+    const { w, h, top, panel } = phoneUp;
+    const s = sideInsets(w, h, top, panel, { left: 60, top: 100, right: 330, bottom: 520 });
+    expect(s).toEqual({ top, left: 0, bottom: h - panel.top });
+  });
+
+  it('frames right of the panel on a phone on its side, where above it is a strip', () => {
+    const { w, h, top, panel } = phoneSide;
+    const s = sideInsets(w, h, top, panel, { left: 250, top: 50, right: 640, bottom: 290 });
+    expect(s).toEqual({ top, left: panel.right, bottom: 0 });
+  });
+
+  it('leaves a panel over the puppet rather than frame it in a sliver', () => {
+    // A panel covering nearly all of a small canvas: neither part reaches MIN_FRAME_SHARE.
+    const big = { left: 0, top: 60, right: 300, bottom: 290 };
+    const below = 290 - 48;
+    expect(60 - 48).toBeLessThan(MIN_FRAME_SHARE * below);
+    expect(400 - 300).toBeLessThan(MIN_FRAME_SHARE * 400);
+    expect(sideInsets(400, 290, 48, big, { left: 100, top: 60, right: 300, bottom: 280 })).toEqual({ top: 48, left: 0, bottom: 0 });
   });
 });
