@@ -528,6 +528,14 @@ export class Stage {
     return positionToOrbit(this.camera.position, this.controls.target);
   }
 
+  /**
+   * True once a view has been chosen: the user orbited, zoomed or panned, or setCamera()
+   * placed the camera (a share link's view). False while the stage frames the puppet itself.
+   */
+  get viewChosen(): boolean {
+    return !this.autoFrame;
+  }
+
   /** What the GPU holds and what the last frame drew (browser tests check rebuilds free memory). */
   stats(): { geometries: number; textures: number; drawCalls: number; triangles: number; pixelRatio: number } {
     const i = this.renderer.info;

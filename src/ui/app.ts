@@ -276,6 +276,15 @@ export class App {
     return this.stage?.getCamera() ?? null;
   }
 
+  /**
+   * The camera for a share link: the view when one has been chosen (Stage.viewChosen), else
+   * null. A view the stage framed by itself fits the sender's screen, and a phone opening it
+   * would crop the puppets; left out, the receiving screen frames them itself.
+   */
+  chosenCamera(): CameraState | null {
+    return this.stage !== null && this.stage.viewChosen ? this.stage.getCamera() : null;
+  }
+
   /** Share links: the camera is clamped by the stage, never trusted. */
   setCamera(c: CameraState): void {
     this.stage?.setCamera(c);

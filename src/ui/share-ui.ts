@@ -103,7 +103,8 @@ export class ShareUI {
     this.busy = true;
     try {
       const { app, playback, lesson } = this.ctx;
-      const camera = app.getCamera();
+      // Only a view someone chose: the app's own framing is remade for the receiving screen.
+      const camera = app.chosenCamera();
       const rate = playback.player.rate;
       const state: ShareState = {
         settings: app.currentSettings,

@@ -150,7 +150,10 @@ describe('the lesson view (issue 5)', () => {
     expect(await page.evaluate(() => window.__ayatsuri.position())).toBeGreaterThan(7.5);
     await page.locator('.share-button').click();
     await waitFor(page, () => window.__ayatsuri.shareLink().startsWith('http'), 20_000, 'the link');
-    expect(new URLSearchParams((await page.evaluate(() => window.__ayatsuri.shareLink())).split('#')[1]).get('t'), 'the link starts at the top').toBe('0');
+    const sharedParams = new URLSearchParams((await page.evaluate(() => window.__ayatsuri.shareLink())).split('#')[1]);
+    expect(sharedParams.get('t'), 'the link starts at the top').toBe('0');
+    // Nobody chose a view here: the link leaves the camera out, so each screen frames the puppet.
+    expect(sharedParams.get('cam'), 'no camera in the link').toBeNull();
     await page.locator('.share-panel .panel-close').click();
     // The lesson opened now starts at the top too: the first note sets the teacher going, and
     // it waits at the second, where before it reported the piece over.

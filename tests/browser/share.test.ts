@@ -11,6 +11,7 @@ import { DEFAULT_SETTINGS } from '../../src/sim/settings.ts';
 import { encodeShareHash } from '../../src/share/index.ts';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
 import { dropFile, motion, twoHandRun } from './page-helpers.ts';
+import { DEFAULT_VIEW } from '../../src/render/framing.ts';
 
 type V3 = [number, number, number];
 interface Camera {
@@ -85,11 +86,28 @@ describe('share links (issue 5)', () => {
     await page.locator('#set-stiffness').fill('0.3');
     await page.locator('#set-settle').fill('0.65');
     await page.locator('#bar .settings summary').click();
+    // Choose a view (a drag across the stage's floor orbits it): the link carries a chosen view.
+    // Done before the piece is dropped, so the piece is still playing when the link is made.
+    const stage = (await page.locator('#stage canvas').boundingBox())!;
+    await page.mouse.move(stage.x + stage.width * 0.15, stage.y + stage.height * 0.8);
+    await page.mouse.down();
+    await page.mouse.move(stage.x + stage.width * 0.3, stage.y + stage.height * 0.75, { steps: 8 });
+    await page.mouse.up();
+    // The orbit glides to a stop (damping): wait until two readings agree.
+    let before = await page.evaluate(() => window.__ayatsuri.camera());
+    for (let k = 0; k < 40; k++) {
+      await page.waitForTimeout(300);
+      const now = await page.evaluate(() => window.__ayatsuri.camera());
+      const still = Math.abs(now!.azimuth - before!.azimuth) < 1e-6 && Math.abs(now!.distance - before!.distance) < 1e-6;
+      before = now;
+      if (still) break;
+    }
     const name = 'Scale in C & G <1>.mid';
     await dropFile(page, scale(), name);
     await waitFor(page, () => window.__ayatsuri.piece()?.notes === 72, 20_000, 'dropped piece loaded');
     await waitFor(page, () => window.__ayatsuri.bodyCount() === 14, 20_000, 'male build (14 parts)');
     const sent = await page.evaluate(() => ({ settings: window.__ayatsuri.settings(), camera: window.__ayatsuri.camera() }));
+    expect(Math.abs(sent.camera!.azimuth - DEFAULT_VIEW.azimuth), 'the drag turned the view').toBeGreaterThan(0.05);
     expect(sent.settings).toMatchObject({ build: 'male', split: 55, stiffness: 0.3, settle: 0.65 });
 
     await page.locator('.share-button').click();
