@@ -167,23 +167,33 @@ export const MIN_FRAME_SHARE = 0.4;
  * framed below the bar alone, would appear at `shown`.
  *
  * If the panel leaves `shown` free (a desktop's wide stage), nothing changes. If it covers part
- * of it (a phone), the puppet is framed in the larger free part: above the panel (held
- * upright: the panel spans the width) or right of it (on its side: the panel takes the left
- * half of a short stage). A part under MIN_FRAME_SHARE of the width, or of the height below the
- * bar, is not used; if neither is usable, the panel stays over the puppet.
+ * of it (a phone), the puppet is framed in the free part where it comes out larger: above
+ * the panel (held upright: the panel spans the width) or right of it (on its side, or a
+ * desktop window narrow enough for the panel to reach the puppets). A part under
+ * MIN_FRAME_SHARE of the width, or of the height below the bar, is not used; if neither is
+ * usable, the panel stays over the puppet.
  */
 export function sideInsets(w: number, h: number, top: number, panel: ScreenRect | null, shown: ScreenRect): Insets {
   const none: Insets = { top, left: 0, bottom: 0 };
-  if (panel === null || !(w > 0) || !(h > top)) return none;
-  const overlaps = panel.left < shown.right && panel.right > shown.left && panel.top < shown.bottom && panel.bottom > shown.top;
-  if (!overlaps) return none;
+  if (panel === null || !(w > 0) || !(h > top) || !rectsOverlap(panel, shown)) return none;
   const below = h - top;
+  const shownW = Math.max(1, shown.right - shown.left);
+  const shownH = Math.max(1, shown.bottom - shown.top);
+  // How large the puppets come out in a free part of vw × vh, relative to one another: the
+  // framing fits their picture, so the part's tighter dimension decides (not its area: a wide
+  // strip above a panel leaves tall puppets smaller than a narrower part beside it).
+  const fit = (vw: number, vh: number): number => Math.min(vw / shownW, vh / shownH);
   // Above the panel: the full width, from the bar down to the panel's top.
   const aboveH = Math.min(below, Math.max(0, panel.top - top));
-  const aboveArea = aboveH >= MIN_FRAME_SHARE * below ? w * aboveH : 0;
+  const above = aboveH >= MIN_FRAME_SHARE * below ? fit(w, aboveH) : 0;
   // Right of the panel: the full height below the bar.
   const rightW = Math.min(w, Math.max(0, w - panel.right));
-  const rightArea = rightW >= MIN_FRAME_SHARE * w ? rightW * below : 0;
-  if (aboveArea === 0 && rightArea === 0) return none;
-  return aboveArea >= rightArea ? { top, left: 0, bottom: h - top - aboveH } : { top, left: w - rightW, bottom: 0 };
+  const right = rightW >= MIN_FRAME_SHARE * w ? fit(rightW, below) : 0;
+  if (above === 0 && right === 0) return none;
+  return above >= right ? { top, left: 0, bottom: h - top - aboveH } : { top, left: w - rightW, bottom: 0 };
+}
+
+/** Whether two canvas rectangles share any area. */
+export function rectsOverlap(a: ScreenRect, b: ScreenRect): boolean {
+  return a.left < b.right && a.right > b.left && a.top < b.bottom && a.bottom > b.top;
 }

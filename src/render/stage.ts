@@ -30,6 +30,7 @@ import {
   frameDistance,
   orbitToPosition,
   positionToOrbit,
+  rectsOverlap,
   type ScreenRect,
   sideInsets,
 } from './framing.ts';
@@ -196,7 +197,9 @@ export class Stage {
     c.maxPolarAngle = Math.PI / 2 - CAMERA_LIMITS.minElevation;
     c.cursor.set(0, 1, 0);
     c.maxTargetRadius = CAMERA_LIMITS.maxTargetOffset;
-    c.addEventListener('start', this.onUserCamera);
+    c.addEventListener('start', this.onGestureStart);
+    c.addEventListener('change', this.onControlsChange);
+    c.addEventListener('end', this.onGestureEnd);
     this.controls = c;
     this.setCamera({ azimuth: DEFAULT_VIEW.azimuth, elevation: DEFAULT_VIEW.elevation, distance: 3.4, target: [0, 0.95, 0] });
     this.autoFrame = true;
@@ -208,8 +211,20 @@ export class Stage {
   }
 
   private readonly onResize = (): void => this.resize();
-  private readonly onUserCamera = (): void => {
-    this.autoFrame = false;
+  /**
+   * A view counts as chosen once a drag, a wheel or a pinch has moved the camera. A tap on the
+   * stage (a nudge, or a touch that misses the puppet) starts a gesture that moves nothing, and
+   * leaves the framing automatic: on a phone one stray tap would otherwise end it for good.
+   */
+  private gesture = false;
+  private readonly onGestureStart = (): void => {
+    this.gesture = true;
+  };
+  private readonly onControlsChange = (): void => {
+    if (this.gesture) this.autoFrame = false;
+  };
+  private readonly onGestureEnd = (): void => {
+    this.gesture = false;
   };
   private readonly onLost = (): void => {
     this.lost = true;
@@ -310,7 +325,15 @@ export class Stage {
     if (this.renderer.getPixelRatio() !== ratio) this.renderer.setPixelRatio(ratio);
     const size = this.renderer.getSize(new Vector2());
     if (size.x !== w || size.y !== h) this.renderer.setSize(w, h, false);
+    // Under a chosen view the panel insets are not refitted (frame() does that): a new size
+    // makes them meaningless, so they go.
+    if (!this.autoFrame && (this.projected[0] !== w || this.projected[1] !== h)) this.clearSideInsets();
     if (this.applyProjection(w, h) && this.autoFrame) this.frame();
+  }
+
+  private clearSideInsets(): void {
+    this.sideLeft = 0;
+    this.sideBottom = 0;
   }
 
   /**
@@ -326,6 +349,7 @@ export class Stage {
     const v = Number.isFinite(px) && px > 0 ? Math.round(px) : 0;
     if (v === this.topInset) return;
     this.topInset = v;
+    if (!this.autoFrame) this.clearSideInsets();
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
     if (w > 0 && h > 0 && this.applyProjection(w, h) && this.autoFrame) this.frame();
@@ -345,7 +369,24 @@ export class Stage {
     const o = this.occluder;
     if (r === o || (r !== null && o !== null && r.left === o.left && r.top === o.top && r.right === o.right && r.bottom === o.bottom)) return;
     this.occluder = r;
-    if (this.autoFrame) this.frame();
+    const w = this.container.clientWidth;
+    const h = this.container.clientHeight;
+    if (!(w > 0 && h > 0)) return;
+    if (!this.autoFrame) {
+      // A chosen view is kept; once the panels close, the picture has the whole canvas again.
+      if (r === null && (this.sideLeft !== 0 || this.sideBottom !== 0)) {
+        this.clearSideInsets();
+        this.applyProjection(w, h);
+      }
+      return;
+    }
+    if (o !== null && r !== null) {
+      // A panel that stays open and changes size (its status line wrapping) reframes only when
+      // it now reaches the puppets: otherwise the picture would zoom at every line change.
+      const box = this.framedBox();
+      if (box !== null && !rectsOverlap(r, this.screenRectOf(box, OVERLAP_REACH, w, h))) return;
+    }
+    this.frame();
   }
 
   /** Sets the camera's aspect and view offset for a w × h canvas; true when they changed. */
@@ -380,13 +421,8 @@ export class Stage {
    * both puppets (each stands BESIDE_SPACING / 2 from the centre).
    */
   frame(): void {
-    const view = this.views[0];
-    if (view === null) return;
-    const box = this.reachBox(view, 0);
-    if (this.ghostMode === 'beside' && this.views[1] !== null) {
-      box.min.x -= BESIDE_SPACING / 2;
-      box.max.x += BESIDE_SPACING / 2;
-    }
+    const box = this.framedBox();
+    if (box === null) return;
     // Framed below the bar first; then, if an open panel covers that picture, clear of it.
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
@@ -402,6 +438,18 @@ export class Stage {
     this.sideBottom = side.bottom;
     this.applyProjection(w, h);
     this.aim(box);
+  }
+
+  /** What frame() fits: the live puppet's rest extent, and in the 'beside' layout both puppets'. */
+  private framedBox(): Box3 | null {
+    const view = this.views[0];
+    if (view === null) return null;
+    const box = this.reachBox(view, 0);
+    if (this.ghostMode === 'beside' && this.views[1] !== null) {
+      box.min.x -= BESIDE_SPACING / 2;
+      box.max.x += BESIDE_SPACING / 2;
+    }
+    return box;
   }
 
   /**
@@ -560,7 +608,9 @@ export class Stage {
     window.removeEventListener('resize', this.onResize);
     this.canvas.removeEventListener('webglcontextlost', this.onLost);
     this.canvas.removeEventListener('webglcontextrestored', this.onRestored);
-    this.controls.removeEventListener('start', this.onUserCamera);
+    this.controls.removeEventListener('start', this.onGestureStart);
+    this.controls.removeEventListener('change', this.onControlsChange);
+    this.controls.removeEventListener('end', this.onGestureEnd);
     this.controls.dispose();
     this.views[0]?.dispose();
     this.views[1]?.dispose();

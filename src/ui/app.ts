@@ -152,6 +152,8 @@ export class App {
     const update = (): void => {
       pending = false;
       const stage = this.els.stage.getBoundingClientRect();
+      // The panels scroll inside #panels when they outgrow it: what shows is clipped to it.
+      const host = panels.getBoundingClientRect();
       let left = Infinity;
       let top = Infinity;
       let right = -Infinity;
@@ -160,12 +162,13 @@ export class App {
         if (!(c instanceof HTMLElement) || c.hidden) continue;
         const r = c.getBoundingClientRect();
         if (r.width <= 0 || r.height <= 0) continue;
-        left = Math.min(left, r.left);
-        top = Math.min(top, r.top);
-        right = Math.max(right, r.right);
-        bottom = Math.max(bottom, r.bottom);
+        left = Math.min(left, Math.max(r.left, host.left));
+        top = Math.min(top, Math.max(r.top, host.top));
+        right = Math.max(right, Math.min(r.right, host.right));
+        bottom = Math.max(bottom, Math.min(r.bottom, host.bottom));
       }
-      this.stage?.setOccluder(right > left ? { left: left - stage.left, top: top - stage.top, right: right - stage.left, bottom: bottom - stage.top } : null);
+      const open = right > left && bottom > top;
+      this.stage?.setOccluder(open ? { left: left - stage.left, top: top - stage.top, right: right - stage.left, bottom: bottom - stage.top } : null);
     };
     const schedule = (): void => {
       if (pending) return;
@@ -173,7 +176,10 @@ export class App {
       requestAnimationFrame(update);
     };
     if (typeof ResizeObserver !== 'undefined') {
-      const ro = new ResizeObserver(schedule);
+      // Sizes are read at once (the callback runs after layout, before paint), so a resized
+      // window is never drawn a frame with the panels' old place; shown/hidden panels wait for
+      // the next frame, when their content is in.
+      const ro = new ResizeObserver(update);
       ro.observe(panels);
       ro.observe(this.els.stage);
     }

@@ -18,6 +18,12 @@ export function releaseSelectsAfterPointerPicks(doc: Document): void {
     },
     true,
   );
+  // A key on the select, or leaving it, ends the pointer's claim: a later change is the keyboard's.
+  const forget = (e: Event): void => {
+    if (e.target === pressed) pressed = null;
+  };
+  doc.addEventListener('keydown', forget, true);
+  doc.addEventListener('focusout', forget, true);
   doc.addEventListener(
     'change',
     (e) => {

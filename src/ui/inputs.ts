@@ -23,15 +23,22 @@ function namesOf(s: MidiState): MidiInputInfo[] {
 export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): LiveInputs {
   const send = (e: PerformanceEvent): void => app.input(e);
   const piano = new Piano(keysEl, { onEvent: send });
-  // The keyboard's loudness and pedal are shown from its first use on (not before: a
-  // MIDI or touch player has no use for them).
+  // The keyboard's loudness and pedal are shown from its first use on: a note key, a digit,
+  // C / V or Z / X. Not before, and not for Shift alone (Shift-Tab, a Shift-click): a MIDI or
+  // touch player has no use for it.
   let keysUsed = false;
+  let lastLevel = -1;
+  let lastBase = -1;
   const showKeys = (): void => piano.setStatus(keysUsed ? keyboardStatusText(keyboard) : null);
-  const keyboard = new ComputerKeyboard(send, () => {
+  const keyboard = new ComputerKeyboard(send, (s) => {
     piano.setKeyLabels(keyboard.labelFor);
-    keysUsed = true;
+    if (s.velocityLevel !== lastLevel || s.baseNote !== lastBase) keysUsed = true;
+    lastLevel = s.velocityLevel;
+    lastBase = s.baseNote;
     showKeys();
   });
+  lastLevel = keyboard.velocityLevel;
+  lastBase = keyboard.baseNote;
   piano.setKeyLabels(keyboard.labelFor);
   attachComputerKeyboard(keyboard, window);
 
@@ -54,7 +61,7 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
   app.onInput((e) => {
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
     if (e.source === 'keys' || e.source === 'screen') sound.voice?.play(e);
-    if (e.source === 'keys' && !keysUsed) {
+    if (e.source === 'keys' && e.kind === 'noteOn' && !keysUsed) {
       keysUsed = true;
       showKeys();
     }

@@ -313,7 +313,7 @@ export class Piano {
     this.splitEl.append(tag);
     this.statusEl = document.createElement('div');
     this.statusEl.className = 'ay-piano-status';
-    this.statusEl.setAttribute('role', 'status');
+    // Read on demand, not announced: a live region would speak at every press of the pedal.
     this.statusEl.hidden = true;
     this.element.append(this.keysEl, this.statusEl);
     container.append(this.element);

@@ -184,10 +184,10 @@ describe('the lesson view (issue 5)', () => {
         for (const x of [shift - 0.12, shift + 0.12]) for (const y of [0.05, p[9] + 0.1]) out.push(window.__ayatsuri.project(p[8] + x, y, p[10]));
         return out;
       }, dx);
-    const box = (await page.locator('#stage canvas').boundingBox())!;
-    const inside = (pts: ([number, number] | null)[]) => pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
-    expect(inside(await corners(0)), 'the student puppet in the picture').toBe(true);
-    expect(inside(await corners(BESIDE_SPACING)), 'the teacher puppet in the picture').toBe(true);
+    const inPicture = async (pts: ([number, number] | null)[]): Promise<boolean> => {
+      const box = (await page.locator('#stage canvas').boundingBox())!;
+      return pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
+    };
     // Neither is behind the lesson panel, which floats over the stage's bottom left: the
     // puppets are framed above it (held upright) or right of it (on its side).
     const clearOfPanel = async (pts: ([number, number] | null)[]): Promise<boolean> => {
@@ -197,32 +197,46 @@ describe('the lesson view (issue 5)', () => {
       const ys = pts.map((q) => q![1] + canvas.y);
       return Math.max(...xs) <= panel.x || Math.min(...xs) >= panel.x + panel.width || Math.max(...ys) <= panel.y || Math.min(...ys) >= panel.y + panel.height;
     };
-    expect(await clearOfPanel(await corners(0)), 'the student clear of the lesson panel').toBe(true);
-    expect(await clearOfPanel(await corners(BESIDE_SPACING)), 'the teacher clear of the lesson panel').toBe(true);
-    const wide = await corners(0);
+    /** Both puppets in the picture and clear of the panel: polled, as the framing follows the page a frame or two later. */
+    const bothShown = async (): Promise<boolean> => {
+      const student = await corners(0);
+      const teacher = await corners(BESIDE_SPACING);
+      return (await inPicture(student)) && (await inPicture(teacher)) && (await clearOfPanel(student)) && (await clearOfPanel(teacher));
+    };
+    const eventually = async (check: () => Promise<boolean>, label: string): Promise<void> => {
+      for (let k = 0; k < 40; k++) {
+        if (await check()) return;
+        await page.waitForTimeout(250);
+      }
+      expect(await check(), label).toBe(true);
+    };
+    await eventually(bothShown, 'held upright, both puppets in the picture and clear of the lesson panel');
+    // In the beside layout the student stands left of the picture's middle.
+    const middle = async (): Promise<number> => {
+      const c = await corners(0);
+      const box = (await page.locator('#stage canvas').boundingBox())!;
+      return (c[0]![0] + c[2]![0]) / 2 / box.width;
+    };
+    expect(await middle(), 'the student left of the middle, beside the teacher').toBeLessThan(0.4);
     // The lesson asks for Record, so a phone's folded bar keeps it while the lesson is open.
     expect(await page.locator('#bar .bar-more').getAttribute('aria-expanded'), 'the bar is folded').toBe('false');
     expect(await page.locator('#bar .rec-button').isVisible(), 'Record in the folded bar during a lesson').toBe(true);
+    // A tap on the empty stage (a missed nudge) moves no camera, so the framing stays the
+    // app's and follows the turn of the phone.
+    const canvasBox = (await page.locator('#stage canvas').boundingBox())!;
+    await page.mouse.click(canvasBox.x + canvasBox.width * 0.92, canvasBox.y + canvasBox.height * 0.2);
     // On its side, the panel takes the left of a short stage: the puppets move right of it.
     await page.setViewportSize({ width: 740, height: 390 });
-    await waitFor(page, () => document.querySelector('.ay-piano')?.getAttribute('data-rows') === '1', 10_000, 'one row of keys');
-    await page.waitForTimeout(800);
-    expect(await clearOfPanel(await corners(0)), 'on its side, the student clear of the panel').toBe(true);
-    expect(await clearOfPanel(await corners(BESIDE_SPACING)), 'on its side, the teacher clear of the panel').toBe(true);
-    const sideBox = (await page.locator('#stage canvas').boundingBox())!;
-    expect((await corners(0)).every((q) => q !== null && q[0] >= 0 && q[0] <= sideBox.width && q[1] >= 0 && q[1] <= sideBox.height), 'and in the picture').toBe(true);
+    await eventually(bothShown, 'on its side, both puppets in the picture and clear of the lesson panel');
     await page.setViewportSize({ width: 390, height: 740 });
-    await waitFor(page, () => document.querySelector('.ay-piano')?.getAttribute('data-rows') === '2', 10_000, 'two rows again');
-    await page.waitForTimeout(800);
+    await eventually(bothShown, 'upright again, both clear of the panel');
     await page.locator('.lesson-panel .panel-close').click();
     await page.waitForTimeout(500);
     expect(await page.locator('#bar .rec-button').isVisible(), 'folded away after it').toBe(false);
-    const single = await corners(0);
-    // Alone, the puppet stands in the middle again and is framed closer (about 1.15× here,
-    // between the folded control bar and the two-row piano; without reframing the span would
-    // stay the same).
-    const span = (pts: ([number, number] | null)[]) => Math.abs(pts[2]![0] - pts[0]![0]);
-    expect(span(single), 'closer once the teacher has gone').toBeGreaterThan(1.08 * span(wide));
+    // Alone, the puppet is framed on its own again: in the middle of the picture (without
+    // reframing it would stay left, where it stood beside the teacher).
+    await eventually(async () => Math.abs((await middle()) - 0.5) < 0.08, 'the single puppet in the middle once the lesson closes');
+    expect(await inPicture(await corners(0))).toBe(true);
     expect(errors).toEqual([]);
     await context.close();
   });

@@ -173,6 +173,9 @@ describe('live play moves the puppet (issue 3)', () => {
     const hand0 = await meanHighest(page, 'handL', 'handR');
     const status = page.locator('.ay-piano-status');
     expect(await status.isVisible(), 'no keyboard status before the keys are used').toBe(false);
+    await page.keyboard.down('Shift');
+    await page.keyboard.up('Shift');
+    expect(await status.isVisible(), 'nor for Shift alone (Shift-Tab, a Shift-click)').toBe(false);
     await page.keyboard.down('KeyK'); // K = C5 on the default octave
     await page.waitForTimeout(400);
     expect((await meanHighest(page, 'handL', 'handR')) - hand0, 'computer key K lifts a hand').toBeGreaterThan(0.08);

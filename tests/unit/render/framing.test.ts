@@ -127,6 +127,15 @@ describe('framing the puppet clear of an open panel (sideInsets)', () => {
     expect(s).toEqual({ top, left: panel.right, bottom: 0 });
   });
 
+  it('picks the side where the puppets come out larger, not the larger area (a narrow desktop window)', () => {
+    // 1240 × 676 below a 112 px bar, the lesson panel at the bottom left reaching the two
+    // puppets: above it is the larger area (1240 × 412) but would leave them 412 px tall at
+    // most; right of it (832 × 564) keeps them as tall as with no panel.
+    const shown = { left: 300, top: 150, right: 940, bottom: 640 };
+    const panel = { left: 12, top: 524, right: 408, bottom: 664 };
+    expect(sideInsets(1240, 676, 112, panel, shown)).toEqual({ top: 112, left: 408, bottom: 0 });
+  });
+
   it('leaves a panel over the puppet rather than frame it in a sliver', () => {
     // A panel covering nearly all of a small canvas: neither part reaches MIN_FRAME_SHARE.
     const big = { left: 0, top: 60, right: 300, bottom: 290 };
