@@ -137,6 +137,12 @@ export class Stage {
   private disposed = false;
   /** Reframe on resize until the user or setCamera has chosen a view. */
   private autoFrame = true;
+  /**
+   * A share link's view (setLinkedCamera): its angle and target kept, its distance this
+   * screen's framing distance ÷ linkZoom, refitted like the automatic framing until the user
+   * moves the camera. Null otherwise.
+   */
+  private linkZoom: number | null = null;
   /** CSS px at the canvas's top that the control bar covers (setTopInset). */
   private topInset = 0;
   /** Where the open panels float on the canvas (setOccluder), or null. */
@@ -221,7 +227,9 @@ export class Stage {
     this.gesture = true;
   };
   private readonly onControlsChange = (): void => {
-    if (this.gesture) this.autoFrame = false;
+    if (!this.gesture) return;
+    this.autoFrame = false;
+    this.linkZoom = null;
   };
   private readonly onGestureEnd = (): void => {
     this.gesture = false;
@@ -271,7 +279,7 @@ export class Stage {
     this.scene.add(view.group);
     if (slot === 0) {
       this.fitShadow(view);
-      if (this.autoFrame) this.frame();
+      this.reframe();
     }
     this.layoutGhost();
   }
@@ -292,7 +300,7 @@ export class Stage {
     ghost.group.position.set(beside ? BESIDE_SPACING / 2 : 0, 0, 0);
     if (this.ghostMode !== 'off') ghost.setOpacity(GHOST_OPACITY[this.ghostMode]);
     // Two puppets side by side need a wider picture (a narrow, portrait window most of all).
-    if (this.autoFrame) this.frame();
+    this.reframe();
   }
 
   /**
@@ -327,8 +335,13 @@ export class Stage {
     if (size.x !== w || size.y !== h) this.renderer.setSize(w, h, false);
     // Under a chosen view the panel insets are not refitted (frame() does that): a new size
     // makes them meaningless, so they go.
-    if (!this.autoFrame && (this.projected[0] !== w || this.projected[1] !== h)) this.clearSideInsets();
-    if (this.applyProjection(w, h) && this.autoFrame) this.frame();
+    if (!this.autoFrame && this.linkZoom === null && (this.projected[0] !== w || this.projected[1] !== h)) this.clearSideInsets();
+    if (this.applyProjection(w, h)) this.reframe();
+  }
+
+  /** Frames again after a change of size, puppet or layout: the app's framing, or a link's view refitted. */
+  private reframe(): void {
+    if (this.autoFrame || this.linkZoom !== null) this.frame();
   }
 
   private clearSideInsets(): void {
@@ -349,10 +362,10 @@ export class Stage {
     const v = Number.isFinite(px) && px > 0 ? Math.round(px) : 0;
     if (v === this.topInset) return;
     this.topInset = v;
-    if (!this.autoFrame) this.clearSideInsets();
+    if (!this.autoFrame && this.linkZoom === null) this.clearSideInsets();
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
-    if (w > 0 && h > 0 && this.applyProjection(w, h) && this.autoFrame) this.frame();
+    if (w > 0 && h > 0 && this.applyProjection(w, h)) this.reframe();
   }
 
   /**
@@ -372,7 +385,7 @@ export class Stage {
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
     if (!(w > 0 && h > 0)) return;
-    if (!this.autoFrame) {
+    if (!this.autoFrame && this.linkZoom === null) {
       // A chosen view is kept; once the panels close, the picture has the whole canvas again.
       if (r === null && (this.sideLeft !== 0 || this.sideBottom !== 0)) {
         this.clearSideInsets();
@@ -475,14 +488,48 @@ export class Stage {
     return { left, top, right, bottom };
   }
 
-  /** Points the camera at `box` from the current azimuth and elevation, so that it fits. */
+  /**
+   * Points the camera at `box` from the current azimuth and elevation, so that it fits; for a
+   * link's view (linkZoom), keeps its target and stands at that fit's distance ÷ the zoom.
+   */
   private aim(box: Box3): void {
     const cur = this.getCamera();
-    const target = box.getCenter(this.tmp);
-    const distance = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);
+    const zoom = this.linkZoom;
+    const fit = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);
     const keep = this.autoFrame;
-    this.setCamera({ azimuth: cur.azimuth, elevation: cur.elevation, distance, target: [target.x, target.y, target.z] });
+    if (zoom !== null) {
+      this.setCamera({ azimuth: cur.azimuth, elevation: cur.elevation, distance: fit / zoom, target: cur.target });
+      this.linkZoom = zoom;
+    } else {
+      const target = box.getCenter(this.tmp);
+      this.setCamera({ azimuth: cur.azimuth, elevation: cur.elevation, distance: fit, target: [target.x, target.y, target.z] });
+    }
     this.autoFrame = keep;
+  }
+
+  /**
+   * How much closer than its own framing the camera stands now (fit distance ÷ distance, from
+   * the current angle, for this canvas): a share link carries it with the view, so a screen of
+   * another shape shows the same part of the stage (setLinkedCamera). Null before a puppet.
+   */
+  framingZoom(): number | null {
+    const box = this.framedBox();
+    if (box === null) return null;
+    const cur = this.getCamera();
+    const fit = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);
+    return cur.distance > 0 && Number.isFinite(fit) ? fit / cur.distance : null;
+  }
+
+  /**
+   * A share link's view: its angle and target, at this screen's framing distance ÷ `zoom`
+   * (framingZoom() on the sender's screen), refitted as the puppets, layout and size change
+   * until the user moves the camera. A desktop's distance would crop the puppets on a phone.
+   */
+  setLinkedCamera(state: CameraState, zoom: number): void {
+    this.setCamera(state);
+    if (!(zoom > 0) || !Number.isFinite(zoom)) return;
+    this.linkZoom = zoom;
+    this.frame();
   }
 
   /** The live puppet's rest extent, the control's handle included, grown by `grow` sideways. */
@@ -564,6 +611,7 @@ export class Stage {
 
   /** Places the orbit camera (share links). Values out of range are clamped, never trusted. */
   setCamera(state: CameraState): void {
+    this.linkZoom = null;
     const s = clampCamera(state, this.getCamera());
     this.controls.target.set(s.target[0], s.target[1], s.target[2]);
     orbitToPosition(s, this.camera.position);

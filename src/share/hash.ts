@@ -56,6 +56,13 @@ export interface ShareState {
   readonly settings: DanceSettings;
   /** Absent: the app frames the puppet itself. */
   readonly camera?: CameraState;
+  /**
+   * With `camera`: how much closer than the app's own framing it stood on the sender's screen
+   * (Stage.framingZoom). The receiving screen then keeps the camera's angle and target and
+   * stands at its own framing distance ÷ this, so a phone shows what a desktop showed.
+   * Absent (and in links from before it): the camera's distance as written.
+   */
+  readonly zoom?: number;
   readonly piece?: SharedPiece;
   /** Piece position to start from, seconds. */
   readonly start: number;
@@ -103,6 +110,7 @@ const KEY = {
   sway: 'sw',
   settle: 'se',
   camera: 'cam',
+  zoom: 'cz',
   start: 't',
   lesson: 'lesson',
   mode: 'mode',
@@ -176,6 +184,13 @@ function clampStart(t: number): number {
   return Number.isFinite(t) ? clamp(t, 0, MAX_START_SECONDS) + 0 : 0;
 }
 
+/** A link's camera zoom: 1/20 to 20 times the framing, to 4 decimals (a link stays short). */
+const MIN_ZOOM = 0.05;
+const MAX_ZOOM = 20;
+function clampZoom(z: number): number {
+  return Math.round(clamp(z, MIN_ZOOM, MAX_ZOOM) * 1e4) / 1e4;
+}
+
 function clampTempo(r: number): number {
   return clamp(r, MIN_RATE, MAX_RATE);
 }
@@ -217,6 +232,7 @@ export async function encodeShareHash(state: ShareState, options: EncodeOptions 
     if (state.camera !== undefined) {
       const c = gateCamera(state.camera).camera;
       parts.push([KEY.camera, [c.azimuth, c.elevation, c.distance, ...c.target].map(numberText).join(',')]);
+      if (state.zoom !== undefined && Number.isFinite(state.zoom)) parts.push([KEY.zoom, numberText(clampZoom(state.zoom))]);
     }
     parts.push([KEY.start, numberText(clampStart(state.start))], [KEY.lesson, state.lesson ? '1' : '0']);
     if (state.mode === 'wait' || state.mode === 'follow') parts.push([KEY.mode, state.mode]);
@@ -342,6 +358,13 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
       const { camera, changed } = gateCamera({ azimuth: az, elevation: el, distance: dist, target: [tx, ty, tz] });
       if (changed) messages.push('The camera view in the link was out of range; the nearest allowed view is used.');
       state.camera = camera;
+      const zoom = params.get(KEY.zoom);
+      if (zoom !== null) {
+        const z = parseNumber(zoom);
+        if (z === null || !(z >= MIN_ZOOM && z <= MAX_ZOOM)) {
+          messages.push(`The camera zoom in the link is not a number from ${MIN_ZOOM} to ${MAX_ZOOM}, so the view keeps the distance it was saved with.`);
+        } else state.zoom = z;
+      }
     }
   }
 

@@ -291,9 +291,18 @@ export class App {
     return this.stage !== null && this.stage.viewChosen ? this.stage.getCamera() : null;
   }
 
-  /** Share links: the camera is clamped by the stage, never trusted. */
-  setCamera(c: CameraState): void {
-    this.stage?.setCamera(c);
+  /**
+   * Share links: the camera is clamped by the stage, never trusted. With `zoom` (the link's
+   * `cz`), its angle and target are kept and its distance fitted to this screen.
+   */
+  setCamera(c: CameraState, zoom?: number): void {
+    if (zoom !== undefined) this.stage?.setLinkedCamera(c, zoom);
+    else this.stage?.setCamera(c);
+  }
+
+  /** For a share link with a chosen view: how much closer than its own framing the camera stands (Stage.framingZoom). */
+  cameraZoom(): number | null {
+    return this.stage?.framingZoom() ?? null;
   }
 
   /**

@@ -105,10 +105,12 @@ export class ShareUI {
       const { app, playback, lesson } = this.ctx;
       // Only a view someone chose: the app's own framing is remade for the receiving screen.
       const camera = app.chosenCamera();
+      const zoom = camera !== null ? app.cameraZoom() : null;
       const rate = playback.player.rate;
       const state: ShareState = {
         settings: app.currentSettings,
         ...(camera !== null ? { camera } : {}),
+        ...(zoom !== null ? { zoom } : {}),
         ...(piece !== undefined ? { piece } : {}),
         start: Number.isFinite(start) ? start : 0,
         lesson: lessonOpen,
@@ -168,7 +170,7 @@ export class ShareUI {
       for (const m of r.messages) app.messages.show('warn', m);
       const s = r.state;
       app.changeSettings(s.settings);
-      if (s.camera !== undefined) app.setCamera(s.camera);
+      if (s.camera !== undefined) app.setCamera(s.camera, s.zoom);
 
       const before = playback.current();
       let loaded = false;

@@ -241,6 +241,62 @@ describe('the lesson view (issue 5)', () => {
     await context.close();
   });
 
+  it('a view the teacher chose on a desktop opens on a phone at the same angle, both puppets in the picture and clear of the panel', async () => {
+    const a = await openApp(h, { hash: await lessonHash('wait'), viewport: { width: 1280, height: 800 } });
+    await waitFor(a.page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.lesson().puppets === 2, 60_000, 'the teacher’s lesson');
+    await waitFor(a.page, () => window.__ayatsuri.pose() !== null, 30_000, 'a pose');
+    // The teacher turns the view a little (a drag across the stage's floor) and shares it.
+    const stage = (await a.page.locator('#stage canvas').boundingBox())!;
+    await a.page.mouse.move(stage.x + stage.width * 0.8, stage.y + stage.height * 0.8);
+    await a.page.mouse.down();
+    await a.page.mouse.move(stage.x + stage.width * 0.86, stage.y + stage.height * 0.78, { steps: 6 });
+    await a.page.mouse.up();
+    await a.page.waitForTimeout(3000); // the orbit glides to a stop
+    await a.page.locator('.share-button').click();
+    await waitFor(a.page, () => window.__ayatsuri.shareLink().startsWith('http'), 20_000, 'the link');
+    const link = await a.page.evaluate(() => window.__ayatsuri.shareLink());
+    const params = new URLSearchParams(link.split('#')[1]);
+    const sentAzimuth = Number(params.get('cam')!.split(',')[0]);
+    expect(Math.abs(sentAzimuth - 0.32), 'the view was turned').toBeGreaterThan(0.02);
+    expect(Number(params.get('cz')), 'the link says how close to its framing the view stood').toBeGreaterThan(0);
+    await a.context.close();
+
+    // The student opens it on a phone held upright: at the desktop's distance the puppets
+    // stood at the picture's edges with the lesson panel over them; the view keeps its angle
+    // and is fitted to the phone, clear of the panel.
+    const b = await openApp(h, { hash: link.slice(link.indexOf('#')), viewport: { width: 390, height: 740 } });
+    await waitFor(b.page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.lesson().puppets === 2, 60_000, 'the student’s lesson');
+    await waitFor(b.page, () => window.__ayatsuri.pose() !== null, 30_000, 'a pose');
+    const inPicture = async (): Promise<boolean> => {
+      const box = (await b.page.locator('#stage canvas').boundingBox())!;
+      const pts = await b.page.evaluate((spacing) => {
+        const p = window.__ayatsuri.pose()!;
+        const out: ([number, number] | null)[] = [];
+        for (const dx of [0, spacing]) for (const x of [dx - 0.12, dx + 0.12]) for (const y of [0.05, p[9] + 0.1]) out.push(window.__ayatsuri.project(p[8] + x, y, p[10]));
+        return out;
+      }, BESIDE_SPACING);
+      const panel = (await b.page.locator('.lesson-panel').boundingBox())!;
+      const inside = pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
+      // And clear of the lesson panel, as the phone's own framing keeps them (each puppet's corners).
+      const clear = [pts.slice(0, 4), pts.slice(4)].every((c) => {
+        const xs = c.map((q) => q![0] + box.x);
+        const ys = c.map((q) => q![1] + box.y);
+        return Math.max(...xs) <= panel.x || Math.min(...xs) >= panel.x + panel.width || Math.max(...ys) <= panel.y || Math.min(...ys) >= panel.y + panel.height;
+      });
+      return inside && clear;
+    };
+    let shown = false;
+    for (let k = 0; k < 40 && !shown; k++) {
+      shown = await inPicture();
+      if (!shown) await b.page.waitForTimeout(250);
+    }
+    expect(shown, 'both puppets in the phone’s picture, clear of the lesson panel').toBe(true);
+    const cam = (await b.page.evaluate(() => (window.__ayatsuri as unknown as { camera(): { azimuth: number } | null }).camera()))!;
+    expect(Math.abs(cam.azimuth - sentAzimuth), 'at the teacher’s angle').toBeLessThan(1e-3);
+    expect(b.errors).toEqual([]);
+    await b.context.close();
+  });
+
   it('a take with three notes 150 ms late and one wrong note is reported with exactly those errors', async () => {
     const { page, context, errors } = await openApp(h, { hash: await lessonHash('wait'), midi: { mode: 'grant', devices: [KBD] } });
     await waitFor(page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.poses() > 10, 60_000, 'lesson view');

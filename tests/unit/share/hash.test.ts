@@ -226,6 +226,22 @@ describe('hostile and broken links open with safe defaults and one message per b
     expect(far.state.camera?.elevation).toBe(CAMERA_LIMITS.minElevation);
   });
 
+  it('carries the camera zoom with the camera, rounded, and drops an unusable one with a message', async () => {
+    const r = await decodeShareHash(await encoded({ ...LESSON, zoom: 1.234567 }));
+    expect(r.messages).toEqual([]);
+    expect(r.state.zoom).toBe(1.2346);
+    expect((await decodeShareHash(await encoded({ ...LESSON, zoom: 400 }))).state.zoom, 'clamped when written').toBe(20);
+    for (const bad of ['0', '-1', '21', 'near', '']) {
+      const d = await decodeShareHash(`#cam=0.3,0.1,3,0,1,0&cz=${bad}`);
+      expect(d.state.zoom, bad).toBeUndefined();
+      expect(d.state.camera, 'the view itself is kept').toBeDefined();
+      expect(d.messages, bad).toEqual([expect.stringMatching(/camera zoom/)]);
+    }
+    // Without a camera there is nothing to zoom: the key is not written, and not read.
+    expect(await encoded({ ...LESSON, camera: undefined, zoom: 2 })).not.toContain('cz=');
+    expect((await decodeShareHash('#b=male&cz=2')).state.zoom).toBeUndefined();
+  });
+
   it('wraps an azimuth around the circle silently, but replaces an absurd one', async () => {
     const wrapped = await decodeShareHash(`#cam=${0.5 + 4 * Math.PI},0.1,3,0,1,0`);
     expect(wrapped.messages).toEqual([]);

@@ -107,6 +107,11 @@ export function expectValidState(state: ShareState): void {
     expect(c.target[1]).toBeLessThanOrEqual(L.maxTargetY);
     for (const k of [0, 2]) expect(Math.abs(c.target[k])).toBeLessThanOrEqual(L.maxTargetOffset);
   }
+  if (state.zoom !== undefined) {
+    expect(state.camera, 'a zoom only comes with a camera').toBeDefined();
+    expect(state.zoom).toBeGreaterThanOrEqual(0.05);
+    expect(state.zoom).toBeLessThanOrEqual(20);
+  }
   expect(Number.isFinite(state.start)).toBe(true);
   expect(state.start).toBeGreaterThanOrEqual(0);
   expect(state.start).toBeLessThanOrEqual(MAX_START_SECONDS);
