@@ -94,8 +94,8 @@ export function positionToOrbit(position: Vector3, target: Vector3): CameraState
 }
 
 /**
- * The distance at which a camera looking at the centre of `box` from (azimuth, elevation) sees
- * every corner of the box inside the picture, leaving `margin` (a fraction of the half-width)
+ * The distance at which a camera looking at the centre of `box` (or at `target`) from
+ * (azimuth, elevation) sees every corner of the box inside the picture, leaving `margin` (a fraction of the half-width)
  * free at the tightest edge. fovY in degrees, aspect = width / height.
  *
  * A corner at q (relative to the target) in the camera's basis right r, up u, back w sits at
@@ -103,13 +103,15 @@ export function positionToOrbit(position: Vector3, target: Vector3): CameraState
  * |q·u| ≤ tanV (d − q·w), so d ≥ q·w + |q·r| / tanH and d ≥ q·w + |q·u| / tanV. The answer is
  * the largest such bound over the eight corners (exact for a box, not a bounding-sphere guess).
  */
-export function frameDistance(box: Box3, azimuth: number, elevation: number, fovY: number, aspect: number, margin = 0.08): number {
+export function frameDistance(box: Box3, azimuth: number, elevation: number, fovY: number, aspect: number, margin = 0.08, target?: Vector3): number {
   const tanV = Math.tan((fovY * Math.PI) / 360) * (1 - margin);
   const tanH = tanV * aspect;
   orbitDirection(azimuth, elevation, _w);
   _r.set(Math.cos(azimuth), 0, -Math.sin(azimuth));
   _u.crossVectors(_w, _r);
-  box.getCenter(_c);
+  // The camera looks at `target` (default: the box's centre); corners are measured from it.
+  if (target !== undefined) _c.copy(target);
+  else box.getCenter(_c);
   let d = 0;
   for (let i = 0; i < 8; i++) {
     _p.set(i & 1 ? box.max.x : box.min.x, i & 2 ? box.max.y : box.min.y, i & 4 ? box.max.z : box.min.z).sub(_c);

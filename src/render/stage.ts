@@ -120,6 +120,10 @@ const FOV = 38;
  * stands clear of both puppets, and made them a fifth smaller for nothing.
  */
 const OVERLAP_REACH = 0.12;
+/** How far (CSS px) an open panel's top may move (its text wrapping) before it counts as a new panel. */
+const PANEL_WOBBLE = 48;
+/** How far (CSS px) a press on the stage must travel to count as choosing a view; a tap moves less. */
+const TAP_SLOP = 8;
 
 export class Stage {
   readonly canvas: HTMLCanvasElement;
@@ -206,6 +210,11 @@ export class Stage {
     c.addEventListener('start', this.onGestureStart);
     c.addEventListener('change', this.onControlsChange);
     c.addEventListener('end', this.onGestureEnd);
+    // Capture: seen before OrbitControls (which captures the pointer) and the nudge.
+    this.canvas.addEventListener('pointerdown', this.onPress, true);
+    this.canvas.addEventListener('pointermove', this.onPressMove, true);
+    this.canvas.addEventListener('pointerup', this.onRelease, true);
+    this.canvas.addEventListener('pointercancel', this.onRelease, true);
     this.controls = c;
     this.setCamera({ azimuth: DEFAULT_VIEW.azimuth, elevation: DEFAULT_VIEW.elevation, distance: 3.4, target: [0, 0.95, 0] });
     this.autoFrame = true;
@@ -218,16 +227,45 @@ export class Stage {
 
   private readonly onResize = (): void => this.resize();
   /**
-   * A view counts as chosen once a drag, a wheel or a pinch has moved the camera. A tap on the
-   * stage (a nudge, or a touch that misses the puppet) starts a gesture that moves nothing, and
-   * leaves the framing automatic: on a phone one stray tap would otherwise end it for good.
+   * A view counts as chosen once a drag (a press that travels TAP_SLOP or more), a wheel or
+   * a pinch has moved the camera. A tap on the empty stage leaves the framing automatic: on
+   * a phone one stray tap would otherwise end it for good. (A nudge never reaches the orbit:
+   * nudgeAt turns it off for the press.)
    */
   private gesture = false;
+  /** The pointer pressed on the canvas (-1: none), where it went down, and how far it has travelled since. */
+  private pressId = -1;
+  private pressX = 0;
+  private pressY = 0;
+  private pressTravel = 0;
+  private readonly onPress = (e: PointerEvent): void => {
+    if (this.pressId !== -1 && !e.isPrimary) {
+      // A second finger: a pinch, which is meant.
+      this.pressTravel = Infinity;
+      return;
+    }
+    // (A primary press starts afresh, even if the last one's release went unseen.)
+    this.pressId = e.pointerId;
+    this.pressX = e.clientX;
+    this.pressY = e.clientY;
+    this.pressTravel = 0;
+  };
+  private readonly onPressMove = (e: PointerEvent): void => {
+    if (e.pointerId !== this.pressId) return;
+    const d = Math.hypot(e.clientX - this.pressX, e.clientY - this.pressY);
+    if (d > this.pressTravel) this.pressTravel = d;
+  };
+  private readonly onRelease = (e: PointerEvent): void => {
+    if (e.pointerId === this.pressId) this.pressId = -1;
+  };
   private readonly onGestureStart = (): void => {
     this.gesture = true;
   };
   private readonly onControlsChange = (): void => {
     if (!this.gesture) return;
+    // A finger's tap rolls a pixel or two, which the orbit turns into a degree or so: a press
+    // counts once it has travelled TAP_SLOP. A wheel has no press, and counts at once.
+    if (this.pressId !== -1 && this.pressTravel < TAP_SLOP) return;
     this.autoFrame = false;
     this.linkZoom = null;
   };
@@ -362,7 +400,8 @@ export class Stage {
     const v = Number.isFinite(px) && px > 0 ? Math.round(px) : 0;
     if (v === this.topInset) return;
     this.topInset = v;
-    if (!this.autoFrame && this.linkZoom === null) this.clearSideInsets();
+    // Panel insets do not depend on the bar (the panels sit at the bottom left): under a chosen
+    // view they stay, so folding or unfolding the bar (to reach Share on a phone) keeps the picture.
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
     if (w > 0 && h > 0 && this.applyProjection(w, h)) this.reframe();
@@ -393,9 +432,10 @@ export class Stage {
       }
       return;
     }
-    if (o !== null && r !== null) {
-      // A panel that stays open and changes size (its status line wrapping) reframes only when
-      // it now reaches the puppets: otherwise the picture would zoom at every line change.
+    if (o !== null && r !== null && r.left === o.left && r.right === o.right && Math.abs(r.top - o.top) <= PANEL_WOBBLE) {
+      // A panel that stays open and only grows or shrinks by a line or two (the lesson's status
+      // wrapping) reframes only when it now reaches the puppets: otherwise the picture would
+      // zoom at every line change. A panel opening or closing beside it reframes.
       const box = this.framedBox();
       if (box !== null && !rectsOverlap(r, this.screenRectOf(box, OVERLAP_REACH, w, h))) return;
     }
@@ -478,6 +518,9 @@ export class Stage {
     for (let i = 0; i < 8; i++) {
       const v = this.tmp.set(i & 1 ? box.max.x + grow : box.min.x - grow, i & 2 ? box.max.y : box.min.y, i & 4 ? box.max.z + grow : box.min.z - grow);
       v.project(this.camera);
+      // A corner behind the camera (a linked view zoomed right in) projects mirrored: the box
+      // then covers the whole picture.
+      if (v.z > 1 || v.z < -1) return { left: 0, top: 0, right: w, bottom: h };
       const x = ((v.x + 1) / 2) * w;
       const y = ((1 - v.y) / 2) * h;
       if (x < left) left = x;
@@ -495,7 +538,8 @@ export class Stage {
   private aim(box: Box3): void {
     const cur = this.getCamera();
     const zoom = this.linkZoom;
-    const fit = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);
+    // A link's view keeps its target, which may be panned off the box's centre: fitted from there.
+    const fit = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect, undefined, zoom !== null ? this.controls.target : undefined);
     const keep = this.autoFrame;
     if (zoom !== null) {
       this.setCamera({ azimuth: cur.azimuth, elevation: cur.elevation, distance: fit / zoom, target: cur.target });
@@ -513,11 +557,30 @@ export class Stage {
    * another shape shows the same part of the stage (setLinkedCamera). Null before a puppet.
    */
   framingZoom(): number | null {
-    const box = this.framedBox();
-    if (box === null) return null;
+    if (this.framedBox() === null) return null;
+    // The distance a receiver of this size, bar and panels would fit (frame() for a linked view
+    // at zoom 1, panel insets included), measured by doing it and putting everything back.
     const cur = this.getCamera();
-    const fit = frameDistance(box, cur.azimuth, cur.elevation, FOV, this.camera.aspect);
+    const saved = { auto: this.autoFrame, zoom: this.linkZoom, left: this.sideLeft, bottom: this.sideBottom };
+    this.linkZoom = 1;
+    this.frame();
+    const fit = this.getCamera().distance;
+    this.setCamera(cur);
+    this.autoFrame = saved.auto;
+    this.linkZoom = saved.zoom;
+    this.sideLeft = saved.left;
+    this.sideBottom = saved.bottom;
+    const w = this.container.clientWidth;
+    const h = this.container.clientHeight;
+    if (w > 0 && h > 0) this.applyProjection(w, h);
     return cur.distance > 0 && Number.isFinite(fit) ? fit / cur.distance : null;
+  }
+
+  /** Back to the app's own framing (a link without a camera, opened in the same tab). */
+  resetFraming(): void {
+    this.linkZoom = null;
+    this.autoFrame = true;
+    this.frame();
   }
 
   /**
@@ -659,6 +722,10 @@ export class Stage {
     this.controls.removeEventListener('start', this.onGestureStart);
     this.controls.removeEventListener('change', this.onControlsChange);
     this.controls.removeEventListener('end', this.onGestureEnd);
+    this.canvas.removeEventListener('pointerdown', this.onPress, true);
+    this.canvas.removeEventListener('pointermove', this.onPressMove, true);
+    this.canvas.removeEventListener('pointerup', this.onRelease, true);
+    this.canvas.removeEventListener('pointercancel', this.onRelease, true);
     this.controls.dispose();
     this.views[0]?.dispose();
     this.views[1]?.dispose();

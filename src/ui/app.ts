@@ -300,6 +300,11 @@ export class App {
     else this.stage?.setCamera(c);
   }
 
+  /** A link without a camera: the app frames the puppets itself again (after an earlier link's view). */
+  resetCamera(): void {
+    this.stage?.resetFraming();
+  }
+
   /** For a share link with a chosen view: how much closer than its own framing the camera stands (Stage.framingZoom). */
   cameraZoom(): number | null {
     return this.stage?.framingZoom() ?? null;

@@ -171,6 +171,7 @@ export class ShareUI {
       const s = r.state;
       app.changeSettings(s.settings);
       if (s.camera !== undefined) app.setCamera(s.camera, s.zoom);
+      else app.resetCamera();
 
       const before = playback.current();
       let loaded = false;

@@ -221,10 +221,14 @@ describe('the lesson view (issue 5)', () => {
     // The lesson asks for Record, so a phone's folded bar keeps it while the lesson is open.
     expect(await page.locator('#bar .bar-more').getAttribute('aria-expanded'), 'the bar is folded').toBe('false');
     expect(await page.locator('#bar .rec-button').isVisible(), 'Record in the folded bar during a lesson').toBe(true);
-    // A tap on the empty stage (a missed nudge) moves no camera, so the framing stays the
-    // app's and follows the turn of the phone.
+    // A tap on the empty stage (a missed nudge), with the pixel or two a finger rolls, moves
+    // the camera by next to nothing, so the framing stays the app's and follows the turn of
+    // the phone.
     const canvasBox = (await page.locator('#stage canvas').boundingBox())!;
-    await page.mouse.click(canvasBox.x + canvasBox.width * 0.92, canvasBox.y + canvasBox.height * 0.2);
+    await page.mouse.move(canvasBox.x + canvasBox.width * 0.92, canvasBox.y + canvasBox.height * 0.2);
+    await page.mouse.down();
+    await page.mouse.move(canvasBox.x + canvasBox.width * 0.92 + 2, canvasBox.y + canvasBox.height * 0.2 + 1, { steps: 2 });
+    await page.mouse.up();
     // On its side, the panel takes the left of a short stage: the puppets move right of it.
     await page.setViewportSize({ width: 740, height: 390 });
     await eventually(bothShown, 'on its side, both puppets in the picture and clear of the lesson panel');
@@ -251,6 +255,11 @@ describe('the lesson view (issue 5)', () => {
     await a.page.mouse.down();
     await a.page.mouse.move(stage.x + stage.width * 0.86, stage.y + stage.height * 0.78, { steps: 6 });
     await a.page.mouse.up();
+    // And pans it a little to the right (a right-button drag), so the target leaves the middle.
+    await a.page.mouse.move(stage.x + stage.width * 0.8, stage.y + stage.height * 0.5);
+    await a.page.mouse.down({ button: 'right' });
+    await a.page.mouse.move(stage.x + stage.width * 0.77, stage.y + stage.height * 0.5, { steps: 6 });
+    await a.page.mouse.up({ button: 'right' });
     await a.page.waitForTimeout(3000); // the orbit glides to a stop
     await a.page.locator('.share-button').click();
     await waitFor(a.page, () => window.__ayatsuri.shareLink().startsWith('http'), 20_000, 'the link');
@@ -258,6 +267,8 @@ describe('the lesson view (issue 5)', () => {
     const params = new URLSearchParams(link.split('#')[1]);
     const sentAzimuth = Number(params.get('cam')!.split(',')[0]);
     expect(Math.abs(sentAzimuth - 0.32), 'the view was turned').toBeGreaterThan(0.02);
+    const sentTarget = params.get('cam')!.split(',').slice(3).map(Number);
+    expect(Math.hypot(sentTarget[0], sentTarget[2]), 'and panned off the middle').toBeGreaterThan(0.05);
     expect(Number(params.get('cz')), 'the link says how close to its framing the view stood').toBeGreaterThan(0);
     await a.context.close();
 

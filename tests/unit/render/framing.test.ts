@@ -104,6 +104,25 @@ describe('shadow camera fitted to the puppet', () => {
   });
 });
 
+describe('framing from a target off the box centre (a shared view that was panned)', () => {
+  it('stands farther back, so that the whole box stays in the picture from that target', () => {
+    const box = new Box3(new Vector3(-0.6, 0, -0.1), new Vector3(0.6, 1.6, 0.1));
+    const centred = frameDistance(box, 0.3, 0.1, 38, 0.8);
+    const panned = frameDistance(box, 0.3, 0.1, 38, 0.8, 0.08, new Vector3(0.35, 0.8, 0));
+    expect(panned).toBeGreaterThan(centred * 1.2);
+    // Every corner inside the frustum of a camera at that distance, looking at the target.
+    const cam = new PerspectiveCamera(38, 0.8, 0.01, 100);
+    orbitToPosition({ azimuth: 0.3, elevation: 0.1, distance: panned, target: [0.35, 0.8, 0] }, cam.position);
+    cam.lookAt(0.35, 0.8, 0);
+    cam.updateMatrixWorld();
+    for (let i = 0; i < 8; i++) {
+      const p = new Vector3(i & 1 ? 0.6 : -0.6, i & 2 ? 1.6 : 0, i & 4 ? 0.1 : -0.1).project(cam);
+      expect(Math.abs(p.x)).toBeLessThanOrEqual(1 + 1e-9);
+      expect(Math.abs(p.y)).toBeLessThanOrEqual(1 + 1e-9);
+    }
+  });
+});
+
 describe('framing the puppet clear of an open panel (sideInsets)', () => {
   // Canvas sizes and panel places as the app has them (CSS px, canvas coordinates).
   const phoneUp = { w: 390, h: 544, top: 48, panel: { left: 8, top: 406, right: 332, bottom: 536 } };
