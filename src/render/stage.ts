@@ -479,8 +479,7 @@ export class Stage {
     // Framed below the bar first; then, if an open panel covers that picture, clear of it.
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
-    this.sideLeft = 0;
-    this.sideBottom = 0;
+    this.clearSideInsets();
     if (w > 0 && h > 0) this.applyProjection(w, h);
     this.aim(box);
     if (this.occluder === null || !(w > 0 && h > 0)) return;

@@ -93,6 +93,51 @@ const key = (page: Page, pitch: number, on: boolean) => page.evaluate(([id, p, o
 const awaitedKeys = (page: Page) =>
   page.evaluate(() => [...document.querySelectorAll<HTMLElement>('.ay-key[data-awaited]')].map((k) => Number(k.dataset.note)).sort((a, b) => a - b));
 
+type Pt = [number, number] | null;
+
+/**
+ * The corners of a puppet as it hangs at rest (12 cm either side of the head, from the floor to
+ * above the head), on the canvas: the student's at the pose, `dx` m to its right for the
+ * teacher's (project() takes the student's coordinates). The framing fits the rest extent.
+ */
+const restCorners = (page: Page, dx: number): Promise<Pt[]> =>
+  page.evaluate((shift) => {
+    const p = window.__ayatsuri.pose()!;
+    const out: ([number, number] | null)[] = [];
+    for (const x of [shift - 0.12, shift + 0.12]) for (const y of [0.05, p[9] + 0.1]) out.push(window.__ayatsuri.project(p[8] + x, y, p[10]));
+    return out;
+  }, dx);
+
+async function inPicture(page: Page, pts: Pt[]): Promise<boolean> {
+  const box = (await page.locator('#stage canvas').boundingBox())!;
+  return pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
+}
+
+/** Not behind the lesson panel, which floats over the stage's bottom left. */
+async function clearOfPanel(page: Page, pts: Pt[]): Promise<boolean> {
+  const canvas = (await page.locator('#stage canvas').boundingBox())!;
+  const panel = (await page.locator('.lesson-panel').boundingBox())!;
+  const xs = pts.map((q) => q![0] + canvas.x);
+  const ys = pts.map((q) => q![1] + canvas.y);
+  return Math.max(...xs) <= panel.x || Math.min(...xs) >= panel.x + panel.width || Math.max(...ys) <= panel.y || Math.min(...ys) >= panel.y + panel.height;
+}
+
+/** Both puppets (beside layout) in the picture and clear of the lesson panel. */
+async function bothShown(page: Page): Promise<boolean> {
+  const student = await restCorners(page, 0);
+  const teacher = await restCorners(page, BESIDE_SPACING);
+  return (await inPicture(page, student)) && (await inPicture(page, teacher)) && (await clearOfPanel(page, student)) && (await clearOfPanel(page, teacher));
+}
+
+/** Polls `check` for up to 10 s (the framing follows the page a frame or two later), then asserts it. */
+async function eventually(page: Page, check: () => Promise<boolean>, label: string): Promise<void> {
+  for (let k = 0; k < 40; k++) {
+    if (await check()) return;
+    await page.waitForTimeout(250);
+  }
+  expect(await check(), label).toBe(true);
+}
+
 describe('the lesson view (issue 5)', () => {
   it('a lesson link opens with two puppets, and in wait mode the teacher waits for the next note', async () => {
     const { page, context, errors } = await openApp(h, { hash: await lessonHash('wait'), midi: { mode: 'grant', devices: [KBD] } });
@@ -173,44 +218,10 @@ describe('the lesson view (issue 5)', () => {
     const { page, context, errors } = await openApp(h, { hash: await lessonHash('wait'), viewport: { width: 390, height: 740 } });
     await waitFor(page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.lesson().puppets === 2, 60_000, 'lesson view with two puppets');
     await waitFor(page, () => window.__ayatsuri.pose() !== null, 30_000, 'a pose');
-    // The corners of each puppet as it hangs at rest (12 cm either side of the head, from the
-    // floor to above the head), the student's at the pose and the teacher's BESIDE_SPACING to
-    // its right (project() takes the student's coordinates). The framing fits the rest extent,
-    // as it does for one puppet.
-    const corners = (dx: number) =>
-      page.evaluate((shift) => {
-        const p = window.__ayatsuri.pose()!;
-        const out: ([number, number] | null)[] = [];
-        for (const x of [shift - 0.12, shift + 0.12]) for (const y of [0.05, p[9] + 0.1]) out.push(window.__ayatsuri.project(p[8] + x, y, p[10]));
-        return out;
-      }, dx);
-    const inPicture = async (pts: ([number, number] | null)[]): Promise<boolean> => {
-      const box = (await page.locator('#stage canvas').boundingBox())!;
-      return pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
-    };
-    // Neither is behind the lesson panel, which floats over the stage's bottom left: the
-    // puppets are framed above it (held upright) or right of it (on its side).
-    const clearOfPanel = async (pts: ([number, number] | null)[]): Promise<boolean> => {
-      const canvas = (await page.locator('#stage canvas').boundingBox())!;
-      const panel = (await page.locator('.lesson-panel').boundingBox())!;
-      const xs = pts.map((q) => q![0] + canvas.x);
-      const ys = pts.map((q) => q![1] + canvas.y);
-      return Math.max(...xs) <= panel.x || Math.min(...xs) >= panel.x + panel.width || Math.max(...ys) <= panel.y || Math.min(...ys) >= panel.y + panel.height;
-    };
-    /** Both puppets in the picture and clear of the panel: polled, as the framing follows the page a frame or two later. */
-    const bothShown = async (): Promise<boolean> => {
-      const student = await corners(0);
-      const teacher = await corners(BESIDE_SPACING);
-      return (await inPicture(student)) && (await inPicture(teacher)) && (await clearOfPanel(student)) && (await clearOfPanel(teacher));
-    };
-    const eventually = async (check: () => Promise<boolean>, label: string): Promise<void> => {
-      for (let k = 0; k < 40; k++) {
-        if (await check()) return;
-        await page.waitForTimeout(250);
-      }
-      expect(await check(), label).toBe(true);
-    };
-    await eventually(bothShown, 'held upright, both puppets in the picture and clear of the lesson panel');
+    const corners = (dx: number) => restCorners(page, dx);
+    // Neither puppet is behind the lesson panel: they are framed above it (held upright) or
+    // right of it (on its side).
+    await eventually(page, () => bothShown(page), 'held upright, both puppets in the picture and clear of the lesson panel');
     // In the beside layout the student stands left of the picture's middle.
     const middle = async (): Promise<number> => {
       const c = await corners(0);
@@ -231,16 +242,16 @@ describe('the lesson view (issue 5)', () => {
     await page.mouse.up();
     // On its side, the panel takes the left of a short stage: the puppets move right of it.
     await page.setViewportSize({ width: 740, height: 390 });
-    await eventually(bothShown, 'on its side, both puppets in the picture and clear of the lesson panel');
+    await eventually(page, () => bothShown(page), 'on its side, both puppets in the picture and clear of the lesson panel');
     await page.setViewportSize({ width: 390, height: 740 });
-    await eventually(bothShown, 'upright again, both clear of the panel');
+    await eventually(page, () => bothShown(page), 'upright again, both clear of the panel');
     await page.locator('.lesson-panel .panel-close').click();
     await page.waitForTimeout(500);
     expect(await page.locator('#bar .rec-button').isVisible(), 'folded away after it').toBe(false);
     // Alone, the puppet is framed on its own again: in the middle of the picture (without
     // reframing it would stay left, where it stood beside the teacher).
-    await eventually(async () => Math.abs((await middle()) - 0.5) < 0.08, 'the single puppet in the middle once the lesson closes');
-    expect(await inPicture(await corners(0))).toBe(true);
+    await eventually(page, async () => Math.abs((await middle()) - 0.5) < 0.08, 'the single puppet in the middle once the lesson closes');
+    expect(await inPicture(page, await corners(0))).toBe(true);
     expect(errors).toEqual([]);
     await context.close();
   });
@@ -278,30 +289,7 @@ describe('the lesson view (issue 5)', () => {
     const b = await openApp(h, { hash: link.slice(link.indexOf('#')), viewport: { width: 390, height: 740 } });
     await waitFor(b.page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.lesson().puppets === 2, 60_000, 'the student’s lesson');
     await waitFor(b.page, () => window.__ayatsuri.pose() !== null, 30_000, 'a pose');
-    const inPicture = async (): Promise<boolean> => {
-      const box = (await b.page.locator('#stage canvas').boundingBox())!;
-      const pts = await b.page.evaluate((spacing) => {
-        const p = window.__ayatsuri.pose()!;
-        const out: ([number, number] | null)[] = [];
-        for (const dx of [0, spacing]) for (const x of [dx - 0.12, dx + 0.12]) for (const y of [0.05, p[9] + 0.1]) out.push(window.__ayatsuri.project(p[8] + x, y, p[10]));
-        return out;
-      }, BESIDE_SPACING);
-      const panel = (await b.page.locator('.lesson-panel').boundingBox())!;
-      const inside = pts.every((q) => q !== null && q[0] >= 0 && q[0] <= box.width && q[1] >= 0 && q[1] <= box.height);
-      // And clear of the lesson panel, as the phone's own framing keeps them (each puppet's corners).
-      const clear = [pts.slice(0, 4), pts.slice(4)].every((c) => {
-        const xs = c.map((q) => q![0] + box.x);
-        const ys = c.map((q) => q![1] + box.y);
-        return Math.max(...xs) <= panel.x || Math.min(...xs) >= panel.x + panel.width || Math.max(...ys) <= panel.y || Math.min(...ys) >= panel.y + panel.height;
-      });
-      return inside && clear;
-    };
-    let shown = false;
-    for (let k = 0; k < 40 && !shown; k++) {
-      shown = await inPicture();
-      if (!shown) await b.page.waitForTimeout(250);
-    }
-    expect(shown, 'both puppets in the phone’s picture, clear of the lesson panel').toBe(true);
+    await eventually(b.page, () => bothShown(b.page), 'both puppets in the phone’s picture, clear of the lesson panel');
     const cam = (await b.page.evaluate(() => (window.__ayatsuri as unknown as { camera(): { azimuth: number } | null }).camera()))!;
     expect(Math.abs(cam.azimuth - sentAzimuth), 'at the teacher’s angle').toBeLessThan(1e-3);
     expect(b.errors).toEqual([]);
