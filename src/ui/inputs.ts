@@ -27,18 +27,23 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
   // C / V or Z / X. Not before, and not for Shift alone (Shift-Tab, a Shift-click): a MIDI or
   // touch player has no use for it.
   let keysUsed = false;
-  let lastLevel = -1;
-  let lastBase = -1;
   const showKeys = (): void => piano.setStatus(keysUsed ? keyboardStatusText(keyboard) : null);
-  const keyboard = new ComputerKeyboard(send, (s) => {
-    piano.setKeyLabels(keyboard.labelFor);
-    if (s.velocityLevel !== lastLevel || s.baseNote !== lastBase) keysUsed = true;
-    lastLevel = s.velocityLevel;
-    lastBase = s.baseNote;
-    showKeys();
-  });
-  lastLevel = keyboard.velocityLevel;
-  lastBase = keyboard.baseNote;
+  const keyboard = new ComputerKeyboard(
+    send,
+    () => {
+      piano.setKeyLabels(keyboard.labelFor);
+      showKeys();
+    },
+    undefined,
+    undefined,
+    () => {
+      // A press that changes nothing (9 at loudness 9, Z at the lowest octave) still shows
+      // the line: the player is asking what the keyboard is set to.
+      if (keysUsed) return;
+      keysUsed = true;
+      showKeys();
+    },
+  );
   piano.setKeyLabels(keyboard.labelFor);
   attachComputerKeyboard(keyboard, window);
 
@@ -61,10 +66,6 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
   app.onInput((e) => {
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
     if (e.source === 'keys' || e.source === 'screen') sound.voice?.play(e);
-    if (e.source === 'keys' && e.kind === 'noteOn' && !keysUsed) {
-      keysUsed = true;
-      showKeys();
-    }
   });
   piano.setSplit(app.currentSettings.split);
   app.onSettings((s) => piano.setSplit(s.split));

@@ -127,6 +127,9 @@ export interface KeyFlags {
   readonly altKey?: boolean;
 }
 
+/** What a key press other than Shift was for (see ComputerKeyboard's onUse). */
+export type KeyboardUse = 'note' | 'octave' | 'loudness';
+
 export interface KeyboardSettings {
   readonly baseNote: number;
   readonly velocityLevel: number;
@@ -150,6 +153,8 @@ export class ComputerKeyboard {
     private readonly onChange: (s: KeyboardSettings) => void = () => {},
     baseNote = DEFAULT_BASE_NOTE,
     velocityLevel = DEFAULT_VELOCITY_LEVEL,
+    /** Every press of one of our keys other than Shift, changed anything or not (9 at loudness 9). */
+    private readonly onUse: (what: KeyboardUse) => void = () => {},
   ) {
     this.base = Math.min(MAX_BASE_NOTE, Math.max(MIN_BASE_NOTE, 12 * Math.round(baseNote / 12)));
     this.level = Math.min(VELOCITY_LEVELS.length, Math.max(1, Math.round(velocityLevel)));
@@ -203,6 +208,7 @@ export class ComputerKeyboard {
       // Repeat flags are unreliable on some systems: a key already down never restrikes.
       if (flags.repeat === true || this.held.has(code)) return true;
       this.held.set(code, note);
+      this.onUse('note');
       // After an octave change two keys can play one note: a restrike, then one release.
       this.onEvent(noteOn(time, note, this.velocity, 'keys'));
       return true;
@@ -210,16 +216,22 @@ export class ComputerKeyboard {
     if (flags.repeat === true) return isControlCode(code);
     switch (code) {
       case 'KeyZ':
+        this.onUse('octave');
         return this.setBase(shiftBase(this.base, -1));
       case 'KeyX':
+        this.onUse('octave');
         return this.setBase(shiftBase(this.base, 1));
       case 'KeyC':
+        this.onUse('loudness');
         return this.setLevel(stepVelocityLevel(this.level, -1));
       case 'KeyV':
+        this.onUse('loudness');
         return this.setLevel(stepVelocityLevel(this.level, 1));
       default: {
         const digit = digitOf(code);
-        return digit > 0 ? this.setLevel(digit) : false;
+        if (digit === 0) return false;
+        this.onUse('loudness');
+        return this.setLevel(digit);
       }
     }
   }

@@ -176,6 +176,9 @@ describe('live play moves the puppet (issue 3)', () => {
     await page.keyboard.down('Shift');
     await page.keyboard.up('Shift');
     expect(await status.isVisible(), 'nor for Shift alone (Shift-Tab, a Shift-click)').toBe(false);
+    // The digit of the loudness already set changes nothing, but the player asked: show it.
+    await page.keyboard.press('Digit7');
+    expect(await status.innerText()).toBe('Loudness 7 of 9');
     await page.keyboard.down('KeyK'); // K = C5 on the default octave
     await page.waitForTimeout(400);
     expect((await meanHighest(page, 'handL', 'handR')) - hand0, 'computer key K lifts a hand').toBeGreaterThan(0.08);

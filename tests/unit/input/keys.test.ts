@@ -125,6 +125,24 @@ describe('ComputerKeyboard', () => {
     for (let i = 1; i < VELOCITY_LEVELS.length; i++) expect(VELOCITY_LEVELS[i]).toBeGreaterThan(VELOCITY_LEVELS[i - 1]);
   });
 
+  it('reports every press of its keys as a use, even one that changes nothing, but not Shift', () => {
+    const uses: string[] = [];
+    const changes: KeyboardSettings[] = [];
+    const kb = new ComputerKeyboard(() => {}, (s) => changes.push(s), DEFAULT_BASE_NOTE, 9, (what) => uses.push(what));
+    kb.keyDown('ShiftLeft', 0);
+    kb.keyUp('ShiftLeft', 0.1);
+    expect(uses, 'Shift is the pedal, not a question about the keyboard').toEqual([]);
+    kb.keyDown('Digit9', 0.2); // already at 9: nothing changes, the press still counts
+    kb.keyDown('KeyV', 0.3); // at the top already
+    for (let i = 0; i < 4; i++) kb.keyDown('KeyZ', 0.4); // the fourth is past C1
+    kb.keyDown('KeyA', 0.5);
+    kb.keyDown('KeyA', 0.6, { repeat: true }); // a held key's repeats are not presses
+    kb.keyDown('KeyQ', 0.7); // not one of ours
+    expect(uses).toEqual(['loudness', 'loudness', 'octave', 'octave', 'octave', 'octave', 'note']);
+    // Changes stay one per real step: the pedal down and up, then three octaves down.
+    expect(changes.map((c) => c.baseNote)).toEqual([60, 60, 48, 36, 24]);
+  });
+
   it('holds the sustain pedal while either Shift is down', () => {
     const { kb, events } = keyboard();
     kb.keyDown('ShiftLeft', 1);
