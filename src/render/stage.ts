@@ -34,6 +34,7 @@ import {
   type ScreenRect,
   sideInsets,
 } from './framing.ts';
+import { PressTravel, insetsSurviveResize, panelChange, panelRect, sameRect } from './framingRules.ts';
 import { expandByPose } from './pose.ts';
 import type { RenderPuppet } from './puppetShape.ts';
 import { PuppetView } from './puppetView.ts';
@@ -120,10 +121,6 @@ const FOV = 38;
  * stands clear of both puppets, and made them a fifth smaller for nothing.
  */
 const OVERLAP_REACH = 0.12;
-/** How far (CSS px) an open panel's top may move (its text wrapping) before it counts as a new panel. */
-const PANEL_WOBBLE = 48;
-/** How far (CSS px) a press on the stage must travel to count as choosing a view; a tap moves less. */
-const TAP_SLOP = 8;
 
 export class Stage {
   readonly canvas: HTMLCanvasElement;
@@ -228,44 +225,19 @@ export class Stage {
   private readonly onResize = (): void => this.resize();
   /**
    * A view counts as chosen once a drag (a press that travels TAP_SLOP or more), a wheel or
-   * a pinch has moved the camera. A tap on the empty stage leaves the framing automatic: on
-   * a phone one stray tap would otherwise end it for good. (A nudge never reaches the orbit:
-   * nudgeAt turns it off for the press.)
+   * a pinch has moved the camera; a tap on the empty stage leaves the framing automatic
+   * (PressTravel). A nudge never reaches the orbit: nudgeAt turns it off for the press.
    */
   private gesture = false;
-  /** The pointer pressed on the canvas (-1: none), where it went down, and how far it has travelled since. */
-  private pressId = -1;
-  private pressX = 0;
-  private pressY = 0;
-  private pressTravel = 0;
-  private readonly onPress = (e: PointerEvent): void => {
-    if (this.pressId !== -1 && !e.isPrimary) {
-      // A second finger: a pinch, which is meant.
-      this.pressTravel = Infinity;
-      return;
-    }
-    // (A primary press starts afresh, even if the last one's release went unseen.)
-    this.pressId = e.pointerId;
-    this.pressX = e.clientX;
-    this.pressY = e.clientY;
-    this.pressTravel = 0;
-  };
-  private readonly onPressMove = (e: PointerEvent): void => {
-    if (e.pointerId !== this.pressId) return;
-    const d = Math.hypot(e.clientX - this.pressX, e.clientY - this.pressY);
-    if (d > this.pressTravel) this.pressTravel = d;
-  };
-  private readonly onRelease = (e: PointerEvent): void => {
-    if (e.pointerId === this.pressId) this.pressId = -1;
-  };
+  private readonly press = new PressTravel();
+  private readonly onPress = (e: PointerEvent): void => this.press.down(e.pointerId, e.clientX, e.clientY, e.isPrimary);
+  private readonly onPressMove = (e: PointerEvent): void => this.press.move(e.pointerId, e.clientX, e.clientY);
+  private readonly onRelease = (e: PointerEvent): void => this.press.up(e.pointerId);
   private readonly onGestureStart = (): void => {
     this.gesture = true;
   };
   private readonly onControlsChange = (): void => {
-    if (!this.gesture) return;
-    // A finger's tap rolls a pixel or two, which the orbit turns into a degree or so: a press
-    // counts once it has travelled TAP_SLOP. A wheel has no press, and counts at once.
-    if (this.pressId !== -1 && this.pressTravel < TAP_SLOP) return;
+    if (!this.gesture || !this.press.meant) return;
     this.autoFrame = false;
     this.linkZoom = null;
   };
@@ -371,15 +343,18 @@ export class Stage {
     if (this.renderer.getPixelRatio() !== ratio) this.renderer.setPixelRatio(ratio);
     const size = this.renderer.getSize(new Vector2());
     if (size.x !== w || size.y !== h) this.renderer.setSize(w, h, false);
-    // Under a chosen view the panel insets are not refitted (frame() does that): a new size
-    // makes them meaningless, so they go.
-    if (!this.autoFrame && this.linkZoom === null && (this.projected[0] !== w || this.projected[1] !== h)) this.clearSideInsets();
+    if (!insetsSurviveResize(this.fitting, this.projected[0] !== w || this.projected[1] !== h)) this.clearSideInsets();
     if (this.applyProjection(w, h)) this.reframe();
+  }
+
+  /** True while the stage frames the puppets itself: its own framing, or a link's view refitted. */
+  private get fitting(): boolean {
+    return this.autoFrame || this.linkZoom !== null;
   }
 
   /** Frames again after a change of size, puppet or layout: the app's framing, or a link's view refitted. */
   private reframe(): void {
-    if (this.autoFrame || this.linkZoom !== null) this.frame();
+    if (this.fitting) this.frame();
   }
 
   private clearSideInsets(): void {
@@ -415,31 +390,23 @@ export class Stage {
    */
   setOccluder(rect: ScreenRect | null): void {
     if (this.disposed) return;
-    const r = rect === null || !(rect.right > rect.left && rect.bottom > rect.top)
-      ? null
-      : { left: Math.round(rect.left), top: Math.round(rect.top), right: Math.round(rect.right), bottom: Math.round(rect.bottom) };
+    const r = panelRect(rect);
     const o = this.occluder;
-    if (r === o || (r !== null && o !== null && r.left === o.left && r.top === o.top && r.right === o.right && r.bottom === o.bottom)) return;
+    if (sameRect(r, o)) return;
     this.occluder = r;
     const w = this.container.clientWidth;
     const h = this.container.clientHeight;
     if (!(w > 0 && h > 0)) return;
-    if (!this.autoFrame && this.linkZoom === null) {
-      // A chosen view is kept; once the panels close, the picture has the whole canvas again.
-      if (r === null && (this.sideLeft !== 0 || this.sideBottom !== 0)) {
-        this.clearSideInsets();
-        this.applyProjection(w, h);
-      }
-      return;
-    }
-    if (o !== null && r !== null && r.left === o.left && r.right === o.right && Math.abs(r.top - o.top) <= PANEL_WOBBLE) {
-      // A panel that stays open and only grows or shrinks by a line or two (the lesson's status
-      // wrapping) reframes only when it now reaches the puppets: otherwise the picture would
-      // zoom at every line change. A panel opening or closing beside it reframes.
+    const change = panelChange(o, r, this.fitting, this.sideLeft !== 0 || this.sideBottom !== 0, (panel) => {
       const box = this.framedBox();
-      if (box !== null && !rectsOverlap(r, this.screenRectOf(box, OVERLAP_REACH, w, h))) return;
+      return box === null || rectsOverlap(panel, this.screenRectOf(box, OVERLAP_REACH, w, h));
+    });
+    if (change === 'clear-insets') {
+      this.clearSideInsets();
+      this.applyProjection(w, h);
+    } else if (change === 'frame') {
+      this.frame();
     }
-    this.frame();
   }
 
   /** Sets the camera's aspect and view offset for a w × h canvas; true when they changed. */
