@@ -68,6 +68,7 @@ export class App {
   private lastDrawn: Float64Array | null = null;
   private readonly poseCopy = new Float64Array(POSE_LENGTH);
   private readonly eventListeners: ((e: PerformanceEvent) => void)[] = [];
+  private readonly beforeListeners: ((e: PerformanceEvent) => void)[] = [];
   private readonly settingsListeners: ((s: DanceSettings) => void)[] = [];
   private readonly frameListeners: ((now: number) => void)[] = [];
   /** The lesson view's second puppet (the teacher's), drawn into stage slot 1. */
@@ -232,6 +233,7 @@ export class App {
    * dance sees a live event delayed by the lesson's lag.
    */
   input(e: PerformanceEvent): void {
+    for (let i = 0; i < this.beforeListeners.length; i++) this.beforeListeners[i](e);
     let sent = e;
     if (e.source !== 'file' && (this.studentLag > 0 || e.time < this.lastShifted)) {
       // Monotone: when the lag shrinks, later events wait for earlier delayed ones rather than
@@ -323,6 +325,15 @@ export class App {
     const o = POSE_BODIES_OFFSET + body * POSE_BODY_STRIDE;
     sim.nudge(body, [pose[o], pose[o + 1], pose[o + 2]], impulse);
     return true;
+  }
+
+  /**
+   * Called with every event before it reaches the dance and the onInput listeners: what must
+   * happen first, such as a piece giving way to live playing (it releases everything it held,
+   * which must not release the note that takes over).
+   */
+  beforeInput(fn: (e: PerformanceEvent) => void): void {
+    this.beforeListeners.push(fn);
   }
 
   onInput(fn: (e: PerformanceEvent) => void): void {

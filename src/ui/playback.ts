@@ -48,8 +48,13 @@ export interface Playback {
   /** Load bytes as a piece; false (and a message) when they are not a playable MIDI file. */
   openBytes(bytes: Uint8Array, name: string, autoplay: boolean, origin?: PieceOrigin): boolean;
   openFile(file: File): Promise<boolean>;
-  /** Loads the built-in demo and dances it round and round (unless a piece was opened meanwhile). */
-  playDemo(): void;
+  /**
+   * Loads the built-in demo and dances it round and round. Only where no piece is loaded,
+   * unless `replace` (a link that names no piece, opened in the same tab: the demo is its
+   * piece); and not when another piece is opened while the demo is fetched. True once the
+   * demo is the piece loaded (at once if it already was).
+   */
+  playDemo(replace?: boolean): Promise<boolean>;
   /** Called after every piece loaded. */
   onLoad(fn: (p: LoadedPiece) => void): void;
 }
@@ -69,8 +74,10 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   ui.onSoundRequest(() => sound.request());
   sound.onReady((voice, ctx) => player.attachAudio({ ctx, voice, toPage: (t) => audioToPageTime(ctx, t) }));
 
-  // Any live playing takes over from the piece (issue 4, item 8).
-  app.onInput((e) => {
+  // Any live playing takes over from the piece (issue 4, item 8). Before the note goes out: the
+  // pause releases every string and silences the shared voice, which must not take the
+  // note that takes over with them.
+  app.beforeInput((e) => {
     if (e.kind === 'noteOn' && e.source !== 'file' && player.playing) {
       player.pause();
       inputs.piano.clearSounding('file');
@@ -121,22 +128,37 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   attachDropZone(document.body, app, (f) => void openFile(f));
 
   // The built-in demo: loaded and dancing on first open, round and round until someone plays.
-  let demoAsked = false;
-  function playDemo(): void {
-    if (demoAsked) return;
-    demoAsked = true;
-    void fetch(DEMO_URL)
+  // Its bytes are fetched once; a failure is said once.
+  let demoBytes: Promise<Uint8Array | null> | null = null;
+  function fetchDemo(): Promise<Uint8Array | null> {
+    demoBytes ??= fetch(DEMO_URL)
       .then((res) => {
         if (!res.ok) throw new Error(`HTTP ${res.status}`);
         return res.arrayBuffer();
       })
-      .then((buf) => {
-        if (current !== null) return; // a file dropped first wins
-        if (openBytes(new Uint8Array(buf), DEMO_NAME, true, { kind: 'demo' })) player.repeat = true;
-      })
-      .catch((err: unknown) => app.messages.show('warn', `The demo piece could not be loaded (${String(err)}). Play, or drop a .mid file.`));
+      .then(
+        (buf) => new Uint8Array(buf),
+        (err: unknown) => {
+          app.messages.show('warn', `The demo piece could not be loaded (${String(err)}). Play, or drop a .mid file.`);
+          return null;
+        },
+      );
+    return demoBytes;
   }
-  if (options.demo ?? true) playDemo();
+  function playDemo(replace = false): Promise<boolean> {
+    if (current?.kind === 'demo') return Promise.resolve(true);
+    if (!replace && current !== null) return Promise.resolve(false);
+    const before = current;
+    return fetchDemo().then((bytes) => {
+      if (current?.kind === 'demo') return true;
+      // A piece opened while the demo was on its way (a file dropped first) wins.
+      if (bytes === null || current !== before) return false;
+      if (!openBytes(bytes, DEMO_NAME, true, { kind: 'demo' })) return false;
+      player.repeat = true;
+      return true;
+    });
+  }
+  if (options.demo ?? true) void playDemo();
 
   return { player, ui, current: () => current, openBytes, openFile, playDemo, onLoad: (fn) => loadListeners.push(fn) };
 }

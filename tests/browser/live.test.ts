@@ -98,6 +98,25 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('the note that takes over from the demo lifts a hand and keeps it up while held', async () => {
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
+    await ready(page, true);
+    await connect(page, KBD.name);
+    const rest = await meanHighest(page, 'handL', 'handR');
+    await page.locator('.tp-play').click(); // the demo dances again
+    await waitFor(page, () => (window.__ayatsuri as unknown as { position(): number }).position() > 1, 10_000, 'demo playing again');
+    // Played over the demo: the piece gives way, releasing every string it held, and the
+    // note that made it give way must not go with them.
+    await page.evaluate((id) => window.__fakeMidi.send(id, [0x90, 96, 120]), KBD.id); // C7, held
+    await waitFor(page, () => !(window.__ayatsuri as unknown as { playing(): boolean }).playing(), 5_000, 'demo gave way');
+    await page.waitForTimeout(1500); // the demo's strings let go; the held note's stays up
+    const held = await meanHighest(page, 'handL', 'handR', 1200);
+    expect(held - rest, 'the held C7 keeps a hand raised after the demo let go').toBeGreaterThan(0.15);
+    await page.evaluate((id) => window.__fakeMidi.send(id, [0x80, 96, 64]), KBD.id);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('an octave chord in the right hand spreads both arms far apart', async () => {
     const { page, context } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
     // At rest means at rest: one clean-clone run read the hands 0.31 m apart, still swinging
