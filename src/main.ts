@@ -48,15 +48,15 @@ const record = new RecordUI(
 function fromLink(hash: string, first: boolean): void {
   void share.apply(hash).then(
     (found) => {
-      if (!found && first) playback.playDemo();
+      if (!found && first) void playback.playDemo();
     },
     () => {
-      if (first) playback.playDemo();
+      if (first) void playback.playDemo();
     },
   );
 }
 if (location.hash.length > 1) fromLink(location.hash, true);
-else playback.playDemo();
+else void playback.playDemo();
 window.addEventListener('hashchange', () => fromLink(location.hash, false));
 
 (window as unknown as { __ayatsuri: unknown }).__ayatsuri = {

@@ -408,8 +408,13 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
     const checked = checkPieceUrl(url);
     if (!checked.ok) messages.push(`${checked.message} The piece was not loaded.`);
     else state.piece = name === '' ? { kind: 'url', url: checked.url.href } : { kind: 'url', url: checked.url.href, name };
+  } else if (name !== '') {
+    // The name is written just before the piece (docs/share.md): a link that names a piece but
+    // holds none was cut short after the name, and the demo is not what it meant.
+    // (The message does not echo the name: no text from a link reaches a message.)
+    messages.push('The link names a piece but does not hold it: it was probably cut short when it was copied, so the piece was not loaded.');
   }
-  const pieceLost = (midi !== null || url !== null) && state.piece === undefined;
+  const pieceLost = (midi !== null || url !== null || name !== '') && state.piece === undefined;
   return { state, messages, found, pieceLost };
 }
 

@@ -206,7 +206,14 @@ export class LessonView {
       if (p.kind === 'take') return; // the student's own take played back is not the lesson's piece
       this.refLoaded = p;
       this.refPiece = playback.player.piece;
-      if (this.opened) this.begin(0);
+      if (!this.opened) return;
+      // A new piece in an open lesson (a file dropped, a link opened): the lesson starts on it
+      // afresh, the teacher waiting for the first note, as open() does; the last take's report
+      // was about the other piece.
+      playback.player.pause();
+      this.reportBox.replaceChildren();
+      this.lastReport = null;
+      this.begin(0);
     });
     app.onInput((e) => this.studentEvent(e));
     app.onSettings((s) => this.teacher?.setSettings(s));

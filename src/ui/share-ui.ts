@@ -20,6 +20,7 @@ export interface LessonLink {
   /** Piece seconds the lesson starts from. */
   readonly startPosition: number;
   open(mode?: LessonMode): boolean;
+  close(): void;
 }
 
 export interface ShareContext {
@@ -165,7 +166,9 @@ export class ShareUI {
     const { app, playback } = this.ctx;
     const r = await decodeShareHash(hash);
     if (!r.found) return false;
-    const demoSays = ' The built-in demo plays instead.';
+    // A link opened in the same tab over the user's own piece keeps that piece when its own fails.
+    const before = playback.current();
+    const demoSays = before !== null && before.kind !== 'demo' ? ' The current piece plays on.' : ' The built-in demo plays instead.';
     try {
       for (const m of r.messages) app.messages.show('warn', m);
       const s = r.state;
@@ -173,27 +176,30 @@ export class ShareUI {
       if (s.camera !== undefined) app.setCamera(s.camera, s.zoom);
       else app.resetCamera();
 
-      const before = playback.current();
       let loaded = false;
       const piece = s.piece;
       if (piece === undefined) {
-        playback.playDemo();
         if (r.pieceLost) {
           // The link's piece could not be used (its message is shown): its start and lesson
-          // were meant for that piece, so the demo just dances, as when a download fails.
+          // were meant for that piece, so the demo just dances (or the user's piece plays on),
+          // as when a download fails.
+          void playback.playDemo();
           if (s.lesson) app.messages.show('warn', 'The lesson view was not opened, because the link’s piece did not load.');
           return true;
         }
-        // Nothing to load: the demo, and a lesson on it once it is there.
-        this.afterLoad(() => this.finish(s, s.lesson));
+        // A link that names no piece is a link to the demo: the demo, in place of whatever is
+        // loaded (a link opened in the same tab), and a lesson on it once it is there.
+        void playback.playDemo(true).then((isDemo) => {
+          if (isDemo) this.finish(s, s.lesson);
+        });
         return true;
       }
       if (piece.kind === 'embedded') {
         loaded = playback.openBytes(piece.bytes, piece.name !== '' ? piece.name : 'Shared piece', false);
         if (!loaded) app.messages.show('warn', `The piece in the link could not be played.${demoSays}`);
       } else {
-        // The demo dances while the piece downloads; the piece replaces it when it comes.
-        playback.playDemo();
+        // The demo dances while the piece downloads (on a first open); the piece replaces it when it comes.
+        void playback.playDemo();
         const host = new URL(piece.url).host;
         const name = piece.name ?? nameFromUrl(piece.url);
         this.showProgress(`Loading piece from ${host}…`);
@@ -215,7 +221,7 @@ export class ShareUI {
         }
       }
       if (!loaded) {
-        playback.playDemo();
+        void playback.playDemo();
         if (s.lesson) app.messages.show('warn', 'The lesson view was not opened, because the link’s piece did not load.');
         return true;
       }
@@ -224,7 +230,7 @@ export class ShareUI {
       // Defence in depth: decodeShareHash never throws, but the page must open whatever happens.
       this.showProgress(null);
       app.messages.show('warn', `The link could not be applied (${String(err)}).${demoSays}`);
-      playback.playDemo();
+      void playback.playDemo();
     }
     return true;
   }
@@ -238,22 +244,11 @@ export class ShareUI {
     const start = player.piece !== null ? startingPoint(player.piece.notes, s.start) : 0;
     if (start > 0) player.seek(start);
     if (openLesson) lesson.open(s.mode);
-    else if (!player.playing) player.play();
-  }
-
-  /** Runs `fn` once the next piece (the demo) is loaded, or now if one already is. */
-  private afterLoad(fn: () => void): void {
-    const { playback } = this.ctx;
-    if (playback.current() !== null) {
-      fn();
-      return;
+    else {
+      // A link without a lesson, opened in the same tab during one: the link's view is no lesson.
+      lesson.close();
+      if (!player.playing) player.play();
     }
-    let done = false;
-    playback.onLoad(() => {
-      if (done) return;
-      done = true;
-      fn();
-    });
   }
 
   private showProgress(text: string | null): void {

@@ -154,6 +154,37 @@ describe('share links (issue 5)', () => {
     await context.close();
   });
 
+  it('links opened in the same tab replace what is there: the demo over a dropped file, a lesson closed by a link without one', async () => {
+    type Lesson = { open: boolean; position: number };
+    const lessonNow = (page: Page) => page.evaluate(() => (window.__ayatsuri as unknown as { lesson(): Lesson }).lesson());
+    const { page, context, errors } = await openApp(h);
+    await waitFor(page, () => window.__ayatsuri?.playing() === true, 60_000, 'demo playing');
+    await dropFile(page, scale(), 'my-piece.mid');
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'my-piece.mid', 30_000, 'the dropped file loaded');
+    // A link to the demo (it names no piece) at 5 s, in a lesson: the demo replaces the file.
+    const demoLink = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 5, lesson: true, mode: 'wait' });
+    if (!demoLink.ok) throw new Error(demoLink.message);
+    await page.evaluate((hash) => (location.hash = hash), demoLink.hash);
+    await waitFor(page, () => /demo/i.test(window.__ayatsuri.piece()?.name ?? '') && (window.__ayatsuri as unknown as { lesson(): Lesson }).lesson().open, 30_000, 'the demo, in a lesson');
+    expect((await lessonNow(page)).position, 'from the link’s start').toBeCloseTo(5, 1);
+    expect(await page.locator('.lesson-title').innerText()).toMatch(/demo/i);
+    // A file dropped in the lesson: a fresh lesson on it, waiting for the student, not playing.
+    await dropFile(page, scale(), 'second.mid');
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'second.mid', 30_000, 'the second file loaded');
+    expect(await page.locator('.lesson-title').innerText()).toContain('second.mid');
+    await page.waitForTimeout(500);
+    expect(await page.evaluate(() => window.__ayatsuri.playing()), 'the lesson waits for the student').toBe(false);
+    // A link without a lesson, opened now: its piece plays, and the lesson closes.
+    const plain = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 2, lesson: false, piece: { kind: 'embedded', bytes: scale(), name: 'linked.mid' } });
+    if (!plain.ok) throw new Error(plain.message);
+    await page.evaluate((hash) => (location.hash = hash), plain.hash);
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'linked.mid' && window.__ayatsuri.playing(), 30_000, 'the linked piece playing');
+    expect((await lessonNow(page)).open, 'the link has no lesson').toBe(false);
+    expect(await page.locator('.lesson-panel').isVisible()).toBe(false);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('a javascript: address for the piece is refused with a message, and nothing runs', async () => {
     const { page, context, errors } = await openApp(h, { hash: '#v=1&u=javascript%3Awindow.__pwned%3D1' });
     const messages = await opensSafely(page, errors);

@@ -292,6 +292,19 @@ describe('hostile and broken links open with safe defaults and one message per b
     }
   });
 
+  it('says a piece was lost when a link is cut after its name, before the piece (docs/share.md)', async () => {
+    const good = await encoded({ ...LESSON, piece: { kind: 'embedded', bytes: DEMO, name: 'f1.mid' } });
+    const at = good.indexOf('&m=');
+    expect(at, 'the name comes just before the piece').toBeGreaterThan(good.indexOf('&n='));
+    for (const cut of [good.slice(0, at), good.slice(0, at - 2)]) {
+      const r = await decodeShareHash(cut);
+      expect(r.state.piece).toBeUndefined();
+      expect(r.pieceLost, 'the link meant a piece, not the demo').toBe(true);
+      expect(r.messages).toEqual([expect.stringMatching(/names a piece .* cut short/)]);
+      expect(r.state.lesson, 'what was read before the cut is kept').toBe(LESSON.lesson);
+    }
+  });
+
   it('calls corrupt compression a damaged piece', async () => {
     const r = await decodeShareHash(`#m=${encodeBase64url(noise(5, 3000))}`);
     expect(r.state.piece).toBeUndefined();
