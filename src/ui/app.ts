@@ -18,7 +18,7 @@ import { Stage, webglSupport, type CameraState } from '../render/stage.ts';
 import { DANCE_SEED, DEFAULT_SETTINGS, sanitizeSettings, type DanceSettings } from '../sim/settings.ts';
 import { ControlBar } from './bar.ts';
 import { Messages } from './messages.ts';
-import { releaseSelectsAfterPointerPicks } from './focus.ts';
+import { releaseFocusAfterPointerUse } from './focus.ts';
 import { SimClient } from './simclient.ts';
 import { StatsOverlay } from './stats.ts';
 
@@ -121,7 +121,7 @@ export class App {
     window.addEventListener('keydown', (e) => {
       if (e.key === '`' && !isTyping(e.target)) this.stats.toggle();
     });
-    releaseSelectsAfterPointerPicks(document);
+    releaseFocusAfterPointerUse(document);
     requestAnimationFrame(this.frame);
   }
 

@@ -286,6 +286,34 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('after a click on a button, the space bar plays and pauses instead of pressing the button again', async () => {
+    const { page, context, errors } = await openApp(h);
+    await ready(page);
+    type More = { playing(): boolean };
+    const playing = () => page.evaluate(() => (window.__ayatsuri as unknown as More).playing());
+    const statsShown = () => page.locator('#stats').isVisible();
+    await page.locator('#toggle-stats').click();
+    expect(await statsShown(), 'the click showed the stats').toBe(true);
+    await page.keyboard.press('Space');
+    await waitFor(page, () => (window.__ayatsuri as unknown as More).playing(), 5_000, 'the space bar plays the demo');
+    expect(await statsShown(), 'and the stats stay up').toBe(true);
+    // The loop buttons, clicked while it plays: Space pauses, and B stays where it was set.
+    await page.locator('.tp-loop-a').click();
+    await page.waitForTimeout(1500);
+    await page.locator('.tp-loop-b').click();
+    const loop = await page.locator('.tp-loop-label').innerText();
+    await page.keyboard.press('Space');
+    await waitFor(page, () => !(window.__ayatsuri as unknown as More).playing(), 5_000, 'the space bar pauses');
+    expect(await page.locator('.tp-loop-label').innerText(), 'Space did not set B again').toBe(loop);
+    // A keyboard user's button keeps the focus: Space presses it, as everywhere.
+    await page.locator('#toggle-stats').focus();
+    await page.keyboard.press('Space');
+    await waitFor(page, () => document.getElementById('stats')?.hidden === true, 5_000, 'Space on the focused Stats button hides the stats');
+    expect(await playing(), 'and leaves the playback alone').toBe(false);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('does not play notes while typing in a form field', async () => {
     const { page, context } = await openApp(h);
     await ready(page);
