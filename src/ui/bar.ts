@@ -20,6 +20,9 @@ function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string,
   return e;
 }
 
+/** Room (CSS px) the settings panel keeps from the window's edges. */
+const PANEL_MARGIN = 8;
+
 export class ControlBar {
   readonly root: HTMLElement;
   /** Slot for the MIDI connect control. */
@@ -85,6 +88,19 @@ export class ControlBar {
       row('Sway', 'set-sway', this.sway),
     );
     settings.append(grid);
+    // The panel opens under its summary, wherever the bar's wrapping put it; near the right
+    // edge (at 1280 px the summary can sit at the bar's end) it moves left to stay in the window.
+    const place = (): void => {
+      if (!settings.open) return;
+      grid.style.left = '0px';
+      const r = grid.getBoundingClientRect();
+      const over = r.right - (document.documentElement.clientWidth - PANEL_MARGIN);
+      if (over > 0) grid.style.left = `${-Math.max(0, Math.min(over, r.left - PANEL_MARGIN))}px`;
+    };
+    settings.addEventListener('toggle', place);
+    window.addEventListener('resize', place);
+    // The bar reflows as the samples' progress comes and goes: the summary moves, the panel with it.
+    if (typeof ResizeObserver !== 'undefined') new ResizeObserver(place).observe(container);
 
     const statsBtn = el('button', { type: 'button', id: 'toggle-stats', title: 'Show frame rate and latency (` key)' }, 'Stats');
     statsBtn.addEventListener('click', () => handlers.onToggleStats());

@@ -239,6 +239,50 @@ describe('the stage in Chromium (issue 2)', () => {
     await context.close();
   });
 
+  it('opens the settings inside the window and over the stats, at every common width', async () => {
+    const { page, context, errors } = await openApp(h);
+    await waitFor(page, () => window.__ayatsuri?.poses() > 5, 60_000, 'poses');
+    await page.locator('#toggle-stats').click();
+    await page.locator('#bar .settings summary').click();
+    for (const [w, hgt] of [[1280, 800], [1920, 1080], [1100, 800], [1366, 768], [1024, 768], [390, 740]] as const) {
+      await page.setViewportSize({ width: w, height: hgt });
+      // A phone's bar opens folded: unfold it to reach the settings.
+      if (await page.locator('.bar-more').isVisible() && (await page.locator('.bar-more').getAttribute('aria-expanded')) === 'false') await page.locator('.bar-more').click();
+      // The bar may reflow a frame later (its wrapping); poll until the panel has been placed.
+      await page.waitForFunction(
+        (width) => {
+          const r = document.querySelector('#bar .settings-grid')!.getBoundingClientRect();
+          return r.width > 0 && r.left >= 0 && r.right <= width;
+        },
+        w,
+        { timeout: 5_000 },
+      ).catch(() => undefined);
+      const r = await page.evaluate(() => {
+        const g = document.querySelector('#bar .settings-grid')!;
+        const b = g.getBoundingClientRect();
+        // What is drawn over the panel, at points all across it: the panel, not the stats (which
+        // take no pointer, so they are made to for the look) or a message.
+        const stats = document.getElementById('stats')!;
+        stats.style.pointerEvents = 'auto';
+        let onTop = true;
+        for (let i = 0; i <= 4; i++) {
+          for (let j = 0; j <= 4; j++) {
+            const x = b.left + 4 + ((b.width - 8) * i) / 4;
+            const y = b.top + 4 + ((b.height - 8) * j) / 4;
+            if (!g.contains(document.elementFromPoint(x, y))) onTop = false;
+          }
+        }
+        stats.style.pointerEvents = '';
+        return { left: b.left, right: b.right, onTop };
+      });
+      expect(r.left, `${w}×${hgt}: the panel's left edge is in the window`).toBeGreaterThanOrEqual(0);
+      expect(r.right, `${w}×${hgt}: the panel's right edge is in the window`).toBeLessThanOrEqual(w);
+      expect(r.onTop, `${w}×${hgt}: the panel is drawn over the stats`).toBe(true);
+    }
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('moves the puppet when it is nudged with a click, far more than it drifts on its own', async () => {
     const { page, context } = await openApp(h);
     await waitFor(page, () => window.__ayatsuri?.poses() > 30 && document.querySelector('.tp-play[aria-label="Pause"]') !== null, 60_000, 'poses and demo');
