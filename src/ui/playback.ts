@@ -84,19 +84,25 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     }
   });
 
+  /** What happens to the piece loaded when another fails to open: said at the end of the message. */
+  function kept(): string {
+    if (current === null) return '';
+    return player.playing ? ' The current piece plays on.' : ' The current piece is kept.';
+  }
+
   function openBytes(bytes: Uint8Array, name: string, autoplay: boolean, origin: PieceOrigin = {}): boolean {
     if (bytes.length > MAX_FILE_BYTES) {
-      app.messages.show('error', `“${name}” is ${(bytes.length / 1048576).toFixed(1)} MB: too big for a piano piece (the limit is ${MAX_FILE_BYTES / 1048576} MB). The current piece plays on.`);
+      app.messages.show('error', `“${name}” is ${(bytes.length / 1048576).toFixed(1)} MB: too big for a piano piece (the limit is ${MAX_FILE_BYTES / 1048576} MB).${kept()}`);
       return false;
     }
     const r = parseMidi(bytes);
     if (!r.ok) {
-      app.messages.show('error', `“${name}” could not be opened: ${r.error.message} The current piece plays on.`);
+      app.messages.show('error', `“${name}” could not be opened: ${r.error.message}${kept()}`);
       return false;
     }
     const piece = pieceFromMidi(r.file, { name });
     if (piece.notes.count === 0) {
-      app.messages.show('error', `${nothingToDance(name, piece, r.file.warnings)} The current piece plays on.`);
+      app.messages.show('error', `${nothingToDance(name, piece, r.file.warnings)}${kept()}`);
       return false;
     }
     for (const w of r.file.warnings.slice(0, 3)) app.messages.show('warn', `${name}: ${w}`);
@@ -116,7 +122,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     try {
       bytes = new Uint8Array(await file.arrayBuffer());
     } catch (err) {
-      app.messages.show('error', `“${file.name}” could not be read (${String(err)}). The current piece plays on.`);
+      app.messages.show('error', `“${file.name}” could not be read (${String(err)}).${kept()}`);
       return false;
     }
     const ok = openBytes(bytes, file.name, true);
@@ -163,6 +169,11 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   return { player, ui, current: () => current, openBytes, openFile, playDemo, onLoad: (fn) => loadListeners.push(fn) };
 }
 
+/** A file named or typed as a Standard MIDI File (or karaoke, RMID). */
+function looksLikeMidi(f: File): boolean {
+  return /\.(midi?|kar|smf|rmi)$/i.test(f.name) || f.type === 'audio/midi' || f.type === 'audio/x-midi';
+}
+
 /** Drop a file anywhere on the page. */
 function attachDropZone(target: HTMLElement, app: App, open: (f: File) => void): void {
   let depth = 0;
@@ -191,6 +202,14 @@ function attachDropZone(target: HTMLElement, app: App, open: (f: File) => void):
       app.messages.show('warn', 'Nothing to open in what was dropped: drop a .mid file.');
       return;
     }
-    open(files[0]);
+    const list = Array.from(files);
+    // One piece plays at a time: the first MIDI file among those dropped (a photo dropped
+    // beside it is not the one meant), else the first file, whose message then says what it is.
+    const chosen = list.find(looksLikeMidi) ?? list[0];
+    if (list.length > 1) {
+      const others = list.length - 1;
+      app.messages.show('info', `${list.length} files were dropped; one piece plays at a time, so “${chosen.name}” is opened and the other${others === 1 ? '' : ` ${others}`} ${others === 1 ? 'is' : 'are'} not.`);
+    }
+    open(chosen);
   });
 }

@@ -5,7 +5,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
-import { dropFile, motion, twoHandRun } from './page-helpers.ts';
+import { dropFile, dropFiles, motion, twoHandRun } from './page-helpers.ts';
 
 type V3 = [number, number, number];
 interface Diag {
@@ -62,12 +62,23 @@ describe('files and the demo (issue 4)', () => {
     const msg = (await page.evaluate(() => window.__ayatsuri.messages())).find((m) => m.includes('photo.png'))!;
     expect(msg).toMatch(/could not be opened/);
     expect(msg).toMatch(/PNG|not a MIDI/i);
+    expect(msg, 'it says what happens to the piece playing').toMatch(/The current piece plays on\.$/);
     expect(await page.locator('#messages').innerText()).toContain('photo.png');
     expect(await page.evaluate(() => window.__ayatsuri.piece()!.name)).toBe(before);
     const p0 = await page.evaluate(() => window.__ayatsuri.position());
     await page.waitForTimeout(1000);
     expect(await page.evaluate(() => window.__ayatsuri.playing())).toBe(true);
     expect(await page.evaluate(() => window.__ayatsuri.position())).toBeGreaterThan(p0);
+    // A photo and a piece dropped together: the piece is the one meant, and the page says that
+    // only one was opened.
+    await dropFiles(page, [
+      { bytes: png, name: 'holiday.png', type: 'image/png' },
+      { bytes: twoHandRun(8, 0.5), name: 'song.mid', type: 'audio/midi' },
+    ]);
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'song.mid', 10_000, 'the .mid among the files opened');
+    const said = await page.evaluate(() => window.__ayatsuri.messages());
+    expect(said.some((m) => /2 files were dropped/.test(m) && m.includes('song.mid'))).toBe(true);
+    expect(said.some((m) => m.includes('holiday.png')), 'the photo was not tried').toBe(false);
     await context.close();
   });
 

@@ -22,15 +22,20 @@ export async function motion(page: Page, ms: number): Promise<number> {
 
 /** Drop a file on the page as a user would: dragenter, dragover, drop with a real DataTransfer. */
 export async function dropFile(page: Page, bytes: Uint8Array, name: string, type = 'audio/midi'): Promise<void> {
+  await dropFiles(page, [{ bytes, name, type }]);
+}
+
+/** Drop several files at once (a selection dragged from the desktop). */
+export async function dropFiles(page: Page, files: readonly { bytes: Uint8Array; name: string; type: string }[]): Promise<void> {
   await page.evaluate(
-    ([data, fileName, mime]) => {
+    (list) => {
       const dt = new DataTransfer();
-      dt.items.add(new File([new Uint8Array(data as number[])], fileName as string, { type: mime as string }));
+      for (const f of list) dt.items.add(new File([new Uint8Array(f.data)], f.name, { type: f.type }));
       for (const kind of ['dragenter', 'dragover', 'drop']) {
         document.body.dispatchEvent(new DragEvent(kind, { dataTransfer: dt, bubbles: true, cancelable: true }));
       }
     },
-    [Array.from(bytes), name, type] as const,
+    files.map((f) => ({ data: Array.from(f.bytes), name: f.name, type: f.type })),
   );
 }
 
