@@ -8,6 +8,7 @@
  *    "frames":[{"t","strings":[[topX,topY,topZ,attachX,attachY,attachZ],…],"bodies":[[x,y,z,qx,qy,qz,qw],…],"facing"}]}
  * SI units, y up, facing in radians about y (0 = +z), times in piece seconds.
  */
+import { basename } from 'node:path';
 import { parseMidi } from '../midi/smf/parse.ts';
 import {
   PH_FACING,
@@ -20,7 +21,7 @@ import {
   STRING_NAMES,
   type BuildName,
 } from '../physics/layout.ts';
-import { pieceFromMidi } from '../player/piece.ts';
+import { nothingToDance, pieceFromMidi } from '../player/piece.ts';
 import { Player } from '../player/player.ts';
 import { Simulation } from '../sim/simulation.ts';
 import { DANCE_SEED, DEFAULT_SETTINGS } from '../sim/settings.ts';
@@ -32,6 +33,8 @@ export interface TraceOptions {
   readonly seed: number;
   /** Seconds simulated after the piece ends, so the puppet can come to rest. */
   readonly tail: number;
+  /** The file's name, for the message when it holds nothing to dance (as the app names it). */
+  readonly name?: string;
 }
 
 export interface TraceJson {
@@ -49,9 +52,13 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
   const parsed = parseMidi(bytes);
   if (!parsed.ok) return { ok: false, message: parsed.error.message };
   const piece = pieceFromMidi(parsed.file);
+  // Refused as the app refuses it (a drums-only file, one cut before its first note), not
+  // traced as a dance of nothing.
+  if (piece.notes.count === 0) return { ok: false, message: nothingToDance(opts.name ?? 'The file', piece, parsed.file.warnings) };
   const sim = new Simulation({ settings: { ...DEFAULT_SETTINGS, build: opts.build }, seed: opts.seed, startTime: 0, record: true });
   let clock = 0;
   let tick: (() => void) | null = null;
+  let tickS = 0.025;
   const player = new Player(
     {
       onEvent: (ev) => sim.push(ev),
@@ -60,8 +67,9 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
     },
     {
       now: () => clock,
-      setInterval: (fn) => {
+      setInterval: (fn, ms) => {
         tick = fn;
+        tickS = ms / 1000;
         return 1;
       },
       clearInterval: () => {
@@ -80,11 +88,25 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
   const pose = new Float64Array(POSE_LENGTH);
   const total = Math.ceil((piece.duration + opts.tail) * opts.fps);
   const nb = sim.spec.bodies.length;
+  // The player's timer runs at its own period, as in the browser, whatever frame rate is asked
+  // for: the frames are only where the dance is looked at. (Ticked once per frame, a 1 fps trace
+  // skipped notes as late, LATE_SKIP_S, and stepped the solver in jumps its catch-up limit cut
+  // short.) Each tick runs before the solver could step past its time: the ticks up to half a
+  // period past the frame run first (the solver's step, 1/480 s, is far shorter), so what a
+  // tick stamps "now" is never late, and the dance is the same at any frame rate.
+  let nextTick = offset;
   for (let k = 0; k <= total; k++) {
     const t = k / opts.fps;
-    clock = offset + t;
-    (tick as (() => void) | null)?.();
-    sim.advanceTo(clock);
+    const frameClock = offset + t;
+    while (nextTick <= frameClock + tickS / 2) {
+      // Up to half a period before the tick (never past the frame), in steps the worker's
+      // catch-up limit leaves whole.
+      sim.advanceTo(nextTick - tickS / 2);
+      clock = nextTick;
+      (tick as (() => void) | null)?.();
+      nextTick += tickS;
+    }
+    sim.advanceTo(frameClock);
     sim.writePose(pose);
     const strings: number[][] = [];
     for (let s = 0; s < STRING_COUNT; s++) {
@@ -161,7 +183,7 @@ export const traceCommand: Command = {
       io.err(`error: cannot read ${parsed.file}: ${e instanceof Error ? e.message : String(e)}\n`);
       return EXIT_INPUT;
     }
-    const r = trace(bytes, parsed.opts);
+    const r = trace(bytes, { ...parsed.opts, name: basename(parsed.file) });
     if (!r.ok) {
       io.err(`error: ${r.message.replace(/\s*\n\s*/g, ' ')}\n`);
       return EXIT_INPUT;

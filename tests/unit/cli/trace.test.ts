@@ -88,6 +88,21 @@ describe('trace: the dance offline, exactly as the browser runs it (issue 4 item
     expect(handY(1.3) - handY(0.3)).toBeGreaterThan(0.05);
   });
 
+  it('dances every note whatever the frame rate asked for, on the same strings at the same times', () => {
+    const fine = trace(piece(), { build: 'female', fps: 60, seed: 1, tail: 1 });
+    const coarse = trace(piece(), { build: 'female', fps: 1, seed: 1, tail: 1 });
+    if (!fine.ok || !coarse.ok) throw new Error('trace failed');
+    // One frame a second used to tick the player once a second, and notes older than its
+    // late-skip limit were dropped: the frames are only where the dance is looked at.
+    expect(coarse.json.notes).toEqual(fine.json.notes);
+    expect(coarse.json.chords).toEqual(fine.json.chords);
+    for (const f of coarse.json.frames) {
+      const same = fine.json.frames[Math.round(f.t * 60)];
+      expect(same.t).toBeCloseTo(f.t, 9);
+      expect(f.strings).toEqual(same.strings);
+    }
+  });
+
   it('is deterministic, and the male build has 14 bodies', () => {
     const a = trace(piece(), { build: 'male', fps: 20, seed: 5, tail: 0.5 });
     const b = trace(piece(), { build: 'male', fps: 20, seed: 5, tail: 0.5 });
@@ -103,6 +118,18 @@ describe('trace: the dance offline, exactly as the browser runs it (issue 4 item
     expect(bad.code).toBe(2);
     expect(bad.err.trim().split('\n').length).toBe(1);
     expect(bad.err).toMatch(/^error: /);
+  });
+
+  it('refuses a drums-only file as the app does, with status 2 and its message', async () => {
+    const drums = writeMidi({
+      tracks: [{ name: 'Kit' }],
+      notes: [36, 38, 42, 38].map((pitch, i) => ({ track: 0, channel: 9, pitch, velocity: 100, start: i * 0.5, end: i * 0.5 + 0.1 })),
+    });
+    const r = await run(['trace', 'beat.mid'], { 'beat.mid': drums });
+    expect(r.code).toBe(2);
+    expect(r.out).toBe('');
+    expect(r.err.trim().split('\n').length).toBe(1);
+    expect(r.err).toMatch(/^error: “beat\.mid” holds only drum notes \(4 on channel 10\)/);
   });
 
   it('runs as `npm run -s cli -- trace` on the demo piece', () => {
