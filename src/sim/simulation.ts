@@ -55,6 +55,9 @@ export class Simulation {
   private readonly record: boolean;
   /** Simulated time reached, seconds on the page clock. */
   time: number;
+  /** The note-on of each key held now (null: up), and the pedal's down event while it is down. */
+  private readonly held: (PerformanceEvent | null)[] = new Array<PerformanceEvent | null>(128).fill(null);
+  private pedal: PerformanceEvent | null = null;
   /** Time stamp of the newest event applied (-1 before any). */
   lastEventTime = -1;
   /** Steps skipped because a call asked to catch up more than MAX_CATCH_UP_S. */
@@ -97,6 +100,11 @@ export class Simulation {
 
   private apply(ev: PerformanceEvent): void {
     this.mapper.handle(ev);
+    // The keys held now, so a new puppet (a build switch) takes them over.
+    if (ev.kind === 'noteOn') this.held[ev.note] = ev;
+    else if (ev.kind === 'noteOff') this.held[ev.note] = null;
+    else if (ev.kind === 'allNotesOff') this.held.fill(null);
+    else if (ev.kind === 'pedal') this.pedal = ev.down ? ev : null;
     if (ev.time > this.lastEventTime) this.lastEventTime = ev.time;
   }
 
@@ -154,6 +162,7 @@ export class Simulation {
     this.settings = { ...this.settings, ...s };
     if (buildChanged) {
       this.rebuild();
+      this.replayHeld();
       return;
     }
     this.mapper.setSettings(mappingSettingsOf(this.settings));
@@ -168,8 +177,24 @@ export class Simulation {
     this.mapper.update(this.time);
   }
 
+  /**
+   * The keys held (and the pedal) struck again on the new puppet, now, in the order they were
+   * struck: switching the build while a chord is held keeps its limbs up, as the keys still
+   * light on the piano (the new mapper knew nothing of them).
+   */
+  private replayHeld(): void {
+    const held: PerformanceEvent[] = [];
+    for (const e of this.held) if (e !== null) held.push(e);
+    held.sort((a, b) => a.time - b.time);
+    const t = this.time;
+    if (this.pedal !== null) this.mapper.handle({ ...this.pedal, time: t });
+    for (const e of held) this.mapper.handle({ ...e, time: t });
+  }
+
   /** Release every string and forget waiting events after `time` (a seek, a new piece, a panic). */
   flush(time: number): void {
+    this.held.fill(null);
+    this.pedal = null;
     this.queue.dropAfter(time);
     this.mapper.reset(this.time);
   }

@@ -112,6 +112,44 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(swing({ settle: 0 }, { settle: 1 })).toBeLessThan(0.2 * floppy);
   });
 
+  it('keeps a held chord\'s limbs up through a build switch, and lets them down at the release', () => {
+    /** Advances in steps the catch-up limit (MAX_CATCH_UP_S) leaves whole. */
+    const to = (x: Simulation, t: number): void => {
+      while (x.time < t) x.advanceTo(Math.min(t, x.time + 0.05));
+    };
+    const pose = new Float64Array(POSE_LENGTH);
+    const hands = (x: Simulation): number => {
+      x.writePose(pose);
+      return Math.max(attachY(pose, S_HAND_L), attachY(pose, S_HAND_R));
+    };
+    const chord = [84, 88, 91];
+    // Settle 1, so the puppet comes to rest soon after the release (at the default it swings on).
+    const settings = { ...DEFAULT_SETTINGS, settle: 1 };
+    const sim = new Simulation({ settings: { ...settings, build: 'female' }, seed: 7 });
+    // The same chord on a male puppet from the start: what the switched one should do.
+    const male = new Simulation({ settings: { ...settings, build: 'male' }, seed: 7 });
+    const maleRest = new Simulation({ settings: { ...settings, build: 'male' }, seed: 7 });
+    to(sim, 1);
+    to(male, 1);
+    for (const n of chord) {
+      sim.push(noteOn(1, n, 110, 'midi'));
+      male.push(noteOn(1, n, 110, 'midi'));
+    }
+    to(sim, 2);
+    sim.setSettings({ build: 'male' }); // the keys stay down
+    to(sim, 3.5);
+    to(male, 3.5);
+    to(maleRest, 3.5);
+    expect(sim.spec.bodies.length).toBe(14);
+    const rest = hands(maleRest);
+    expect(hands(male) - rest, 'a held chord holds the hands up').toBeGreaterThan(0.1);
+    expect(hands(sim) - rest, 'the new puppet takes the held chord over').toBeGreaterThan(0.5 * (hands(male) - rest));
+    for (const n of chord) sim.push(noteOff(3.5, n, 'midi'));
+    to(sim, 7);
+    to(maleRest, 7);
+    expect(Math.abs(hands(sim) - hands(maleRest)), 'released: the hands come down').toBeLessThan(0.05);
+  });
+
   it('switches build to 14 bodies and back, keeping time', () => {
     const sim = new Simulation();
     sim.advanceTo(1);
