@@ -98,6 +98,22 @@ export function startingPoint(notes: PieceNotes, position: number): number {
   return n > 0 && position > 0 && position <= notes.start[n - 1] ? position : 0;
 }
 
+/** How far into its music (s after the first note) a piece that is playing counts as just begun (fromHere). */
+export const JUST_BEGUN_S = 3;
+
+/**
+ * Where a lesson opened, or a link made, now starts: startingPoint of the player's position,
+ * except that a piece still in its first JUST_BEGUN_S of music while it plays starts at the top.
+ * A file dropped plays at once, and a teacher who clicks Lesson (or Share) a second later means
+ * the piece, not its second beat: the student would play the opening and be counted wrong. A
+ * paused player stands where someone put it, and is taken at its word.
+ */
+export function fromHere(notes: PieceNotes, position: number, playing: boolean): number {
+  const p = startingPoint(notes, position);
+  if (!playing || notes.count === 0) return p;
+  return p - notes.start[0] < JUST_BEGUN_S ? 0 : p;
+}
+
 /**
  * What to tell the user when a file gives the puppet nothing to dance, in sentences: why, when
  * the file says (only drum notes, which are not danced; or the parser's first warning, such

@@ -19,7 +19,7 @@ import { makeReport, noteName, reportText, type LessonReport } from '../lesson/r
 import { renderReport } from '../lesson/report-view.ts';
 import type { Take } from '../lesson/take.ts';
 import type { Piece } from '../player/piece.ts';
-import { handOf, startingPoint } from '../player/piece.ts';
+import { fromHere, handOf } from '../player/piece.ts';
 import type { GhostMode } from '../render/stage.ts';
 import { DANCE_SEED } from '../sim/settings.ts';
 import type { App } from './app.ts';
@@ -252,7 +252,7 @@ export class LessonView {
     const player = this.playback.player;
     const onRef = this.playback.current() === this.refLoaded;
     // From where the player stands, unless the piece has been played to its end.
-    const start = onRef ? startingPoint(this.refPiece.notes, player.position()) : 0;
+    const start = onRef ? fromHere(this.refPiece.notes, player.position(), player.playing) : 0;
     player.pause();
     if (!this.opened) {
       this.opened = true;

@@ -6,7 +6,7 @@
  * the link holds, the app opens: every part that cannot be used is a plain-text message
  * (textContent only) and its default, and a piece that does not load leaves the demo dancing.
  */
-import { startingPoint } from '../player/piece.ts';
+import { fromHere, startingPoint } from '../player/piece.ts';
 import { cleanName, decodeShareHash, encodeShareHash, fetchPiece, shareUrl, type LessonMode, type SharedPiece, type ShareState } from '../share/index.ts';
 import type { App } from './app.ts';
 import type { LoadedPiece, Playback } from './playback.ts';
@@ -90,7 +90,7 @@ export class ShareUI {
     const shared = loaded === null || loaded.kind === 'demo' ? undefined : sharedPieceOf(loaded);
     // A piece played to its end is shared from the top (startingPoint).
     const piece = playback.player.piece;
-    const start = lesson.isOpen ? lesson.startPosition : piece !== null ? startingPoint(piece.notes, playback.player.position()) : 0;
+    const start = lesson.isOpen ? lesson.startPosition : piece !== null ? fromHere(piece.notes, playback.player.position(), playback.player.playing) : 0;
     return this.share(shared?.piece, shared?.fallbackUrl, start, lesson.isOpen);
   }
 

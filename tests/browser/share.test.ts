@@ -175,12 +175,17 @@ describe('share links (issue 5)', () => {
     await page.waitForTimeout(500);
     expect(await page.evaluate(() => window.__ayatsuri.playing()), 'the lesson waits for the student').toBe(false);
     // A link without a lesson, opened now: its piece plays, and the lesson closes.
-    const plain = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 2, lesson: false, piece: { kind: 'embedded', bytes: scale(), name: 'linked.mid' } });
+    // (At half tempo, so it is still in its first seconds when Lesson is pressed below.)
+    const plain = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 0, tempo: 0.5, lesson: false, piece: { kind: 'embedded', bytes: scale(), name: 'linked.mid' } });
     if (!plain.ok) throw new Error(plain.message);
     await page.evaluate((hash) => (location.hash = hash), plain.hash);
     await waitFor(page, () => window.__ayatsuri.piece()?.name === 'linked.mid' && window.__ayatsuri.playing(), 30_000, 'the linked piece playing');
     expect((await lessonNow(page)).open, 'the link has no lesson').toBe(false);
     expect(await page.locator('.lesson-panel').isVisible()).toBe(false);
+    // Lesson pressed now, its piece only seconds in and playing: the lesson starts at the top.
+    await page.locator('.lesson-button').click();
+    await waitFor(page, () => (window.__ayatsuri as unknown as { lesson(): Lesson }).lesson().open, 10_000, 'the lesson');
+    expect((await lessonNow(page)).position, 'a piece just begun is taught from its top').toBe(0);
     expect(errors).toEqual([]);
     await context.close();
   });

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { parseMidi, writeMidi, type NoteToWrite, type SongToWrite } from '../../../src/midi/smf/index.ts';
-import { assignHands, handFromName, makePieceNotes, nothingToDance, pieceFromMidi, startingPoint, type Piece } from '../../../src/player/piece.ts';
+import { assignHands, fromHere, handFromName, JUST_BEGUN_S, makePieceNotes, nothingToDance, pieceFromMidi, startingPoint, type Piece } from '../../../src/player/piece.ts';
 import { listNotes } from './helpers.ts';
 
 function load(song: SongToWrite): Piece {
@@ -166,5 +166,27 @@ describe('nothingToDance: why a file gives the puppet nothing to dance', () => {
     const { piece, warnings } = parsed(writeMidi({ notes: [] }));
     expect(warnings).toEqual([]);
     expect(nothingToDance('empty.mid', piece, warnings)).toBe('“empty.mid” holds no notes to dance to.');
+  });
+});
+
+describe('fromHere: where a lesson opened or a link made now starts', () => {
+  // A note every half second from 1 s (a second of silence first) to 10.5 s.
+  const notes = makePieceNotes(
+    Array.from({ length: 20 }, (_, i) => ({ start: 1 + i * 0.5, end: 1.4 + i * 0.5, pitch: 60 + (i % 12), velocity: 80, releaseVelocity: undefined, channel: 0, hand: undefined })),
+  );
+
+  it('starts at the top while a piece that is playing has only just begun', () => {
+    expect(fromHere(notes, 1.99, true), 'a second after a dropped file began').toBe(0);
+    expect(fromHere(notes, 1 + JUST_BEGUN_S - 0.01, true)).toBe(0);
+  });
+
+  it('starts where the player stands once the piece is under way, or when it was paused there', () => {
+    expect(fromHere(notes, 1 + JUST_BEGUN_S + 0.01, true)).toBeCloseTo(1 + JUST_BEGUN_S + 0.01, 9);
+    expect(fromHere(notes, 1.99, false), 'paused there by someone: taken at its word').toBe(1.99);
+  });
+
+  it('keeps startingPoint\'s rule at the end, playing or not', () => {
+    expect(fromHere(notes, 11, false)).toBe(0);
+    expect(fromHere(notes, 11, true)).toBe(0);
   });
 });
