@@ -2,6 +2,7 @@ import { App } from './ui/app.ts';
 import { attachLiveInputs } from './ui/inputs.ts';
 import { LessonView } from './ui/lesson-view.ts';
 import { attachPlayback } from './ui/playback.ts';
+import { PrefsStore, pageStorage } from './ui/prefs.ts';
 import { DEFAULT_RECORD_BPM, RecordUI } from './ui/record-ui.ts';
 import { ShareUI } from './ui/share-ui.ts';
 import { Sound } from './ui/sound.ts';
@@ -12,15 +13,17 @@ function need(id: string): HTMLElement {
   return e;
 }
 
+const prefs = new PrefsStore(pageStorage());
 const app = new App({
   stage: need('stage'),
   bar: need('bar'),
   messages: need('messages'),
   stats: need('stats'),
   keys: need('keys'),
-});
+}, prefs.prefs.settings);
+app.onSettingsChosen((s) => prefs.setSettings(s));
 const sound = new Sound(app.bar.fileSlot);
-const inputs = attachLiveInputs(app, need('keys'), sound);
+const inputs = attachLiveInputs(app, need('keys'), sound, prefs);
 // The demo waits for the share link (if any) to be read: a link's piece replaces it cleanly.
 const playback = attachPlayback(app, inputs, sound, { demo: false });
 

@@ -69,6 +69,7 @@ export class App {
   private readonly poseCopy = new Float64Array(POSE_LENGTH);
   private readonly eventListeners: ((e: PerformanceEvent) => void)[] = [];
   private readonly beforeListeners: ((e: PerformanceEvent) => void)[] = [];
+  private readonly chosenListeners: ((s: DanceSettings) => void)[] = [];
   private readonly settingsListeners: ((s: DanceSettings) => void)[] = [];
   private readonly frameListeners: ((now: number) => void)[] = [];
   /** The lesson view's second puppet (the teacher's), drawn into stage slot 1. */
@@ -84,7 +85,10 @@ export class App {
     this.messages = new Messages(els.messages);
     this.stats = new StatsOverlay(els.stats, () => this.sim);
     this.bar = new ControlBar(els.bar, this.settings, {
-      onChange: (s) => this.changeSettings(s),
+      onChange: (s) => {
+        this.changeSettings(s);
+        for (const fn of this.chosenListeners) fn(this.settings);
+      },
       onToggleStats: () => this.stats.toggle(),
     });
 
@@ -217,6 +221,11 @@ export class App {
 
   onSettings(fn: (s: DanceSettings) => void): void {
     this.settingsListeners.push(fn);
+  }
+
+  /** Called after the user changed a setting in the bar (not a share link): the settings now. */
+  onSettingsChosen(fn: (s: DanceSettings) => void): void {
+    this.chosenListeners.push(fn);
   }
 
   get simClient(): SimClient | null {

@@ -8,6 +8,7 @@ import { MidiInput, createMidiControl, type MidiInputInfo, type MidiState } from
 import type { App } from './app.ts';
 import { ComputerKeyboard, attachComputerKeyboard, keyboardStatusText } from './keys.ts';
 import { Piano } from './piano.ts';
+import { DEFAULT_PREFS, type Prefs } from './prefs.ts';
 import type { Sound } from './sound.ts';
 
 export interface LiveInputs {
@@ -20,7 +21,16 @@ function namesOf(s: MidiState): MidiInputInfo[] {
   return s.kind === 'connected' ? [...s.inputs] : [];
 }
 
-export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): LiveInputs {
+/** Where the inputs' choices are remembered between visits (PrefsStore). */
+export interface InputPrefs {
+  readonly prefs: Prefs;
+  setKeyboard(baseNote: number, velocityLevel: number): void;
+  setMidi(connected: boolean, input: string): void;
+}
+
+const NO_PREFS: InputPrefs = { prefs: DEFAULT_PREFS, setKeyboard: () => {}, setMidi: () => {} };
+
+export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, store: InputPrefs = NO_PREFS): LiveInputs {
   const send = (e: PerformanceEvent): void => app.input(e);
   const piano = new Piano(keysEl, { onEvent: send });
   // The keyboard's loudness and pedal are shown from its first use on: a note key, a digit,
@@ -33,9 +43,10 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
     () => {
       piano.setKeyLabels(keyboard.labelFor);
       showKeys();
+      store.setKeyboard(keyboard.baseNote, keyboard.velocityLevel);
     },
-    undefined,
-    undefined,
+    store.prefs.keyboard.baseNote,
+    store.prefs.keyboard.velocityLevel,
     () => {
       // A press that changes nothing (9 at loudness 9, Z at the lowest octave) still shows
       // the line: the player is asking what the keyboard is set to.
@@ -60,8 +71,13 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
     }
     if (s.kind === 'connected' || s.kind === 'no-devices') seenConnected = true;
     previous = now;
+    // Remembered: connected (and which input), or refused. A keyboard unplugged is still wanted.
+    if (s.kind === 'connected') store.setMidi(true, s.selected);
+    else if (s.kind === 'no-devices') store.setMidi(true, store.prefs.midi.input);
+    else if (s.kind === 'denied' || s.kind === 'unsupported') store.setMidi(false, 'all');
   });
   createMidiControl(app.bar.midiSlot, midi);
+  reconnect(midi, store.prefs.midi);
 
   app.onInput((e) => {
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
@@ -71,4 +87,31 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound): L
   app.onSettings((s) => piano.setSplit(s.split));
 
   return { midi, keyboard, piano };
+}
+
+/**
+ * A MIDI keyboard connected on the last visit is connected again at once, where the browser
+ * has already granted MIDI to the page (no prompt without a click), and the input picked then
+ * is picked again when it is there.
+ */
+function reconnect(midi: MidiInput, last: Prefs['midi']): void {
+  if (!last.connected) return;
+  const perms = (globalThis as { navigator?: { permissions?: { query(d: { name: string }): Promise<{ state: string }> } } }).navigator?.permissions;
+  if (perms === undefined) return;
+  perms.query({ name: 'midi' }).then(
+    (status) => {
+      if (status.state !== 'granted') return;
+      let picked = last.input === 'all';
+      const unsubscribe = midi.subscribe((s) => {
+        if (picked || s.kind !== 'connected') return;
+        if (s.inputs.some((i) => i.id === last.input)) {
+          picked = true;
+          midi.select(last.input);
+        }
+      });
+      // Only at the reconnection: a choice the user makes afterwards is theirs.
+      void midi.connect().then(unsubscribe);
+    },
+    () => {}, // a browser that cannot say (Firefox): the user connects with the button
+  );
 }

@@ -8,10 +8,11 @@
  */
 import { pageToAudioTime } from '../audio/clock.ts';
 import { Recorder, toMidiBytes, type RecorderState } from '../lesson/recorder.ts';
-import { TakeStore, type StorageLike } from '../lesson/take-store.ts';
+import { TakeStore } from '../lesson/take-store.ts';
 import type { Take } from '../lesson/take.ts';
 import type { App } from './app.ts';
 import type { Playback } from './playback.ts';
+import { pageStorage } from './prefs.ts';
 import type { Sound } from './sound.ts';
 
 export const COUNT_IN_BEATS = 4;
@@ -36,16 +37,6 @@ function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string,
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
   if (text !== undefined) e.textContent = text;
   return e;
-}
-
-/** localStorage, or nothing where the browser refuses it (a sandboxed frame, storage switched off). */
-function pageStorage(): StorageLike | undefined {
-  try {
-    const s = window.localStorage;
-    return s ?? undefined;
-  } catch {
-    return undefined;
-  }
 }
 
 /** m:ss.d */

@@ -314,6 +314,36 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('remembers the settings, the keyboard and the MIDI keyboard across a reload', async () => {
+    const KBD2 = { id: 'kbd-2', name: 'Second Keys 88' };
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD, KBD2] } });
+    await context.grantPermissions(['midi'], { origin: new URL(h.url).origin });
+    type More = { settings(): { build: string; stiffness: number } };
+    await ready(page);
+    await page.locator('#bar .settings summary').click();
+    await page.selectOption('#set-build', 'male');
+    await page.locator('#set-stiffness').fill('1');
+    await page.locator('#bar .settings summary').click();
+    await page.keyboard.press('KeyX'); // an octave up: A plays C5
+    await page.keyboard.press('Digit3');
+    await connect(page);
+    await page.selectOption('.ay-midi-select', KBD2.id);
+    await page.reload();
+    await waitFor(page, () => window.__ayatsuri?.poses() > 5, 60_000, 'poses after the reload');
+    const s = await page.evaluate(() => (window.__ayatsuri as unknown as More).settings());
+    expect(s.build).toBe('male');
+    expect(s.stiffness).toBe(1);
+    // Connected again without a click (the page has MIDI already), on the input picked.
+    await waitFor(page, () => document.querySelector('.ay-midi')?.getAttribute('data-state') === 'connected', 10_000, 'MIDI connected again');
+    expect(await page.locator('.ay-midi-select').inputValue()).toBe(KBD2.id);
+    await page.keyboard.down('KeyA');
+    await waitFor(page, () => document.querySelector('[data-note="72"]')?.hasAttribute('data-on') === true, 5_000, 'A plays C5, an octave up');
+    await page.keyboard.up('KeyA');
+    expect(await page.locator('.ay-piano-status').innerText()).toBe('Loudness 3 of 9');
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('does not play notes while typing in a form field', async () => {
     const { page, context } = await openApp(h);
     await ready(page);
