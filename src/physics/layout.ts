@@ -39,6 +39,7 @@ export const PH_EVENT_TIME = 3; // time stamp of the newest input event this pos
 export const PH_SEQ = 4; // frame number (wraps harmlessly, float32 is exact to 2^24)
 export const PH_STEP_US = 5; // microseconds of solver work for this frame
 export const PH_POSTED_AT = 6; // page-clock time (s) at which the worker posted this pose
+export const PH_SPLIT = 7; // §4.1.2 the split the mapping uses now: the lowest note the right hand gets (tracked while following the hands)
 export const POSE_HEADER = 8;
 
 export const POSE_BODIES_OFFSET = POSE_HEADER;

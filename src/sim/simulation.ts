@@ -12,6 +12,7 @@ import {
   PH_EVENT_TIME,
   PH_FACING,
   PH_SIM_TIME,
+  PH_SPLIT,
   POSE_CONTROL_OFFSET,
   POSE_CONTROL_STRIDE,
   STRING_COUNT,
@@ -146,6 +147,7 @@ export class Simulation {
     out[PH_BODY_COUNT] = this.spec.bodies.length;
     out[PH_FACING] = this.mapper.facing;
     out[PH_EVENT_TIME] = this.lastEventTime;
+    out[PH_SPLIT] = this.mapper.trackedSplit;
     const c = this.mapper.control;
     for (let i = 0; i < POSE_CONTROL_STRIDE; i++) out[POSE_CONTROL_OFFSET + i] = c[i];
   }

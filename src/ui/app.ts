@@ -5,6 +5,7 @@
 import type { PerformanceEvent } from '../midi/events.ts';
 import {
   PH_BODY_COUNT,
+  PH_SPLIT,
   POSE_BODIES_OFFSET,
   POSE_BODY_STRIDE,
   POSE_LENGTH,
@@ -70,6 +71,8 @@ export class App {
   private readonly eventListeners: ((e: PerformanceEvent) => void)[] = [];
   private readonly beforeListeners: ((e: PerformanceEvent) => void)[] = [];
   private readonly chosenListeners: ((s: DanceSettings) => void)[] = [];
+  private readonly splitListeners: ((note: number, tracked: boolean) => void)[] = [];
+  private lastSplit = Number.NaN;
   private readonly settingsListeners: ((s: DanceSettings) => void)[] = [];
   private readonly frameListeners: ((now: number) => void)[] = [];
   /** The lesson view's second puppet (the teacher's), drawn into stage slot 1. */
@@ -221,6 +224,14 @@ export class App {
 
   onSettings(fn: (s: DanceSettings) => void): void {
     this.settingsListeners.push(fn);
+  }
+
+  /**
+   * Called when the split the dance uses changes (from the worker's poses): the lowest note
+   * the right hand gets, and whether it is tracked (Follow the hands) or the fixed setting.
+   */
+  onSplit(fn: (note: number, tracked: boolean) => void): void {
+    this.splitListeners.push(fn);
   }
 
   /** Called after the user changed a setting in the bar (not a share link): the settings now. */
@@ -383,6 +394,11 @@ export class App {
         this.stage.render();
       }
       if (pose !== null && sim !== null) {
+        const split = pose[PH_SPLIT];
+        if (split !== this.lastSplit) {
+          this.lastSplit = split;
+          for (let i = 0; i < this.splitListeners.length; i++) this.splitListeners[i](split, this.settings.followHands);
+        }
         this.lastDrawn = pose;
         this.drawnFrames++;
         sim.frameDrawn(pose);

@@ -83,8 +83,11 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
     if (e.source === 'keys' || e.source === 'screen') sound.voice?.play(e);
   });
+  // The marker shows the split the dance uses: the setting at once when it changes, then what
+  // the worker reports, which moves with the hands while Follow the hands is on (dashed).
   piano.setSplit(app.currentSettings.split);
   app.onSettings((s) => piano.setSplit(s.split));
+  app.onSplit((note, tracked) => piano.setSplit(note, tracked));
 
   return { midi, keyboard, piano };
 }

@@ -344,6 +344,39 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('with Follow the hands on, the split marker moves with a left hand played above middle C', async () => {
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
+    await ready(page);
+    await connect(page, KBD.name);
+    const marker = page.locator('.ay-piano-split');
+    expect(await marker.getAttribute('title')).toMatch(/^Split at C4/);
+    // The left hand around E4–A4 (62–69), the right hand two octaves up, for a few seconds.
+    for (let i = 0; i < 16; i++) {
+      const left = [62, 65, 69, 65][i % 4];
+      const right = [86, 91, 88, 93][i % 4];
+      await page.evaluate(([id, l, r]) => {
+        window.__fakeMidi.send(id as string, [0x90, l as number, 80]);
+        window.__fakeMidi.send(id as string, [0x90, r as number, 80]);
+      }, [KBD.id, left, right] as const);
+      await page.waitForTimeout(250);
+      await page.evaluate(([id, l, r]) => {
+        window.__fakeMidi.send(id as string, [0x80, l as number, 64]);
+        window.__fakeMidi.send(id as string, [0x80, r as number, 64]);
+      }, [KBD.id, left, right] as const);
+    }
+    // Once the passage ends, the dance gives E4 and above, up to where the right hand played,
+    // to the left hand (mapping.md, the hand tracker): the marker says so, dashed (tracked).
+    const between = ['F4', 'F♯4', 'G4', 'G♯4', 'A4', 'A♯4', 'B4', 'C5', 'C♯5', 'D5', 'D♯5', 'E5', 'F5', 'F♯5', 'G5', 'G♯5', 'A5', 'A♯5', 'B5', 'C6'];
+    await page
+      .waitForFunction((names) => names.includes(/^Split at (\S+):/.exec(document.querySelector('.ay-piano-split')?.getAttribute('title') ?? '')?.[1] ?? ''), between, { timeout: 10_000, polling: 100 })
+      .catch(async (e: unknown) => {
+        throw new Error(`the marker did not move between the hands (${String(e)}); it reads ${await marker.getAttribute('title')}`);
+      });
+    expect(await marker.getAttribute('class')).toContain('is-tracked');
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('does not play notes while typing in a form field', async () => {
     const { page, context } = await openApp(h);
     await ready(page);

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { noteOff, noteOn, type PerformanceEvent } from '../../../src/midi/events.ts';
-import { PH_BODY_COUNT, PH_EVENT_TIME, PH_SIM_TIME, POSE_BODIES_OFFSET, POSE_BODY_STRIDE, POSE_LENGTH, POSE_STRINGS_OFFSET, POSE_STRING_STRIDE, S_HAND_L, S_HAND_R, S_FOOT_L, S_FOOT_R } from '../../../src/physics/layout.ts';
+import { PH_BODY_COUNT, PH_EVENT_TIME, PH_SIM_TIME, PH_SPLIT, POSE_BODIES_OFFSET, POSE_BODY_STRIDE, POSE_LENGTH, POSE_STRINGS_OFFSET, POSE_STRING_STRIDE, S_HAND_L, S_HAND_R, S_FOOT_L, S_FOOT_R } from '../../../src/physics/layout.ts';
 import { MAX_CATCH_UP_S, Simulation } from '../../../src/sim/simulation.ts';
 import { DEFAULT_SETTINGS, type DanceSettings } from '../../../src/sim/settings.ts';
 
@@ -148,6 +148,27 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     to(sim, 7);
     to(maleRest, 7);
     expect(Math.abs(hands(sim) - hands(maleRest)), 'released: the hands come down').toBeLessThan(0.05);
+  });
+
+  it('reports in each pose the split it dances by: the setting, or the hands it follows (§4.1.2)', () => {
+    const pose = new Float64Array(POSE_LENGTH);
+    const fixed = new Simulation({ settings: { ...DEFAULT_SETTINGS, followHands: false, split: 55 }, seed: 7 });
+    fixed.advanceTo(0.1);
+    fixed.writePose(pose);
+    expect(pose[PH_SPLIT]).toBe(55);
+    const follows = new Simulation({ settings: { ...DEFAULT_SETTINGS, followHands: true }, seed: 7 });
+    let t = 0;
+    for (let i = 0; i < 12; i++, t += 0.3) {
+      follows.push(noteOn(t, [62, 65, 69][i % 3], 80, 'midi'));
+      follows.push(noteOn(t + 0.1, [86, 91, 88][i % 3], 80, 'midi'));
+      follows.push(noteOff(t + 0.25, [62, 65, 69][i % 3], 'midi'));
+      follows.push(noteOff(t + 0.25, [86, 91, 88][i % 3], 'midi'));
+      while (follows.time < t + 0.3) follows.advanceTo(follows.time + 0.05);
+    }
+    while (follows.time < t + 1.5) follows.advanceTo(follows.time + 0.05);
+    follows.writePose(pose);
+    expect(pose[PH_SPLIT]).toBe(follows.mapper.trackedSplit);
+    expect(pose[PH_SPLIT], 'above the setting: the left hand played E4–A4').toBeGreaterThan(DEFAULT_SETTINGS.split + 3);
   });
 
   it('switches build to 14 bodies and back, keeping time', () => {
