@@ -41,7 +41,7 @@ export class Sound {
     this.indicator = document.createElement('span');
     this.indicator.className = 'samples-progress';
     this.indicator.setAttribute('role', 'status');
-    this.indicator.textContent = 'Piano samples: loading…';
+    this.indicator.textContent = progressText(0, 1);
     slot.append(this.indicator);
     // Where `new AudioBuffer` is missing, samples stay as decoded rather than fail to load.
     this.lowMemory = shortOfMemory(deviceHints()) && canMakeBuffers();
@@ -59,7 +59,7 @@ export class Sound {
       this.indicator.toggleAttribute('data-failed', p.failed > 0);
       return;
     }
-    this.indicator.textContent = `Piano samples ${Math.round((100 * p.loaded) / Math.max(1, p.total))}\u00a0%`;
+    this.indicator.textContent = progressText(p.loaded, p.total);
   }
 
   /** Make or resume the AudioContext: call only from a user gesture. */
@@ -82,4 +82,14 @@ export class Sound {
     this.readyFns.push(fn);
     if (this.voiceObj !== null) fn(this.voiceObj, this.voiceObj.ctx as AudioContext);
   }
+}
+
+/**
+ * "Piano samples  9 %": the same width from 0 to 100 % (the figure padded with figure spaces,
+ * which take a digit's width in the bar's tabular figures), so the controls after it in the
+ * bar do not shift under the pointer at each step (9 % → 10 % moved the row by 9 px).
+ */
+export function progressText(loaded: number, total: number): string {
+  const pct = Math.max(0, Math.min(100, Math.round((100 * loaded) / Math.max(1, total))));
+  return `Piano samples ${String(pct).padStart(3, '\u2007')}\u00a0%`;
 }
