@@ -77,6 +77,13 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
     else if (s.kind === 'denied' || s.kind === 'unsupported') store.setMidi(false, 'all');
   });
   createMidiControl(app.bar.midiSlot, midi);
+  // The flood guard's drops are the MIDI decoder's, not the worker's: they get their own line.
+  app.stats.addLine(() => {
+    const k = midi.state.kind;
+    if (k !== 'connected' && k !== 'no-devices') return null;
+    const m = midi.stats;
+    return `MIDI received ${m.received} · dropped by the flood guard ${m.dropped} · ignored ${m.ignored}`;
+  });
   reconnect(midi, store.prefs.midi);
 
   app.onInput((e) => {

@@ -1,7 +1,8 @@
 /**
  * Short messages in the page: faults, bad files, broken links, device changes. Text only
- * (textContent, never markup), newest first, each fading after a while; errors stay
- * until dismissed. The list is kept for tests and the stats overlay.
+ * (textContent, never markup), newest first, each with a close button and gone after a while
+ * (FADE_MS: info 4 s, warnings 8 s, errors 15 s: long enough to read a parser's sentence, and
+ * the page never fills up with old ones). The list is kept for tests and the stats overlay.
  */
 export type MessageLevel = 'info' | 'warn' | 'error';
 

@@ -13,11 +13,17 @@ export class StatsOverlay {
   private windowStart = performance.now();
   private fps = 0;
   private lastText = 0;
+  private readonly lines: (() => string | null)[] = [];
 
   constructor(private readonly el: HTMLElement, private readonly sim: () => SimClient | null) {}
 
   get visible(): boolean {
     return !this.el.hidden;
+  }
+
+  /** One more line (null: none now), e.g. the MIDI keyboards' counts. */
+  addLine(line: () => string | null): void {
+    this.lines.push(line);
   }
 
   toggle(show = !this.visible): void {
@@ -40,11 +46,17 @@ export class StatsOverlay {
     const w = sim.eventToPosted;
     const a = sim.eventToPose;
     const b = sim.eventToFrame;
+    let more = '';
+    for (const line of this.lines) {
+      const text = line();
+      if (text !== null) more += `\n${text}`;
+    }
     this.el.textContent =
       `${fmt(this.fps, 0)} fps · solver ${st ? fmt(st.usPerFrame, 0) : '–'} µs per 1/60 s · ${st ? fmt(st.stepsPerSecond, 0) : '–'} steps/s\n` +
       `event → posted p50 ${fmt(w.percentile(50))} · p95 ${fmt(w.percentile(95))} · p99 ${fmt(w.percentile(99))} ms (worker)\n` +
       `event → pose  p50 ${fmt(a.percentile(50))} · p95 ${fmt(a.percentile(95))} · p99 ${fmt(a.percentile(99))} ms (${a.count})\n` +
       `event → frame p50 ${fmt(b.percentile(50))} · p95 ${fmt(b.percentile(95))} · p99 ${fmt(b.percentile(99))} ms (${b.count})\n` +
-      `events sent ${sim.eventsSent} · queued ${st?.queued ?? 0} · dropped ${st?.dropped ?? 0}`;
+      `events sent ${sim.eventsSent} · in the worker's queue ${st?.queued ?? 0} · dropped there ${st?.dropped ?? 0}` +
+      more;
   }
 }

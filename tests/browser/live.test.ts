@@ -453,6 +453,11 @@ describe('live play moves the puppet (issue 3)', () => {
     expect(heap1 - heap0, 'memory flat (< 4 MB growth)').toBeLessThan(4 * 1024 * 1024);
     const pose = await page.evaluate(() => window.__ayatsuri.pose());
     expect(pose!.every((v) => Number.isFinite(v))).toBe(true);
+    // 1,000 note-ons a second is past the guard's 600: the stats overlay says how many it
+    // dropped (the worker's own queue dropped none).
+    await page.locator('#toggle-stats').click();
+    await waitFor(page, () => /dropped by the flood guard [1-9]/.test(document.getElementById('stats')?.textContent ?? ''), 5_000, 'the flood guard’s count in the stats');
+    expect(await page.locator('#stats').innerText()).toMatch(/MIDI received \d+ · dropped by the flood guard \d+/);
     await context.close();
   });
 });
