@@ -343,15 +343,19 @@ export class MidiInput {
       this.publish({ kind: 'no-devices' });
       return;
     }
-    // Two identical keyboards get "Name (1)" and "Name (2)", in the browser's order.
-    const total = new Map<string, number>();
-    for (const d of this.devices.values()) total.set(d.rawName, (total.get(d.rawName) ?? 0) + 1);
-    const seen = new Map<string, number>();
+    // Two identical keyboards get "Name (1)" and "Name (2)", numbered in the order of their
+    // port ids, so a keyboard unplugged and plugged back keeps its number (numbered in the
+    // order they came, it swapped with the other one, and the messages named the wrong one).
     const inputs: MidiInputInfo[] = [];
     for (const d of this.devices.values()) {
-      const k = (seen.get(d.rawName) ?? 0) + 1;
-      seen.set(d.rawName, k);
-      d.name = (total.get(d.rawName) ?? 1) > 1 ? `${d.rawName} (${k})` : d.rawName;
+      let twins = 0;
+      let before = 0;
+      for (const o of this.devices.values()) {
+        if (o.rawName !== d.rawName) continue;
+        twins++;
+        if (o.id < d.id) before++;
+      }
+      d.name = twins > 1 ? `${d.rawName} (${before + 1})` : d.rawName;
       inputs.push({ id: d.id, name: d.name });
     }
     this.publish({ kind: 'connected', inputs, selected: this.selected });

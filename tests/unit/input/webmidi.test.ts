@@ -165,6 +165,24 @@ describe('MidiInput: devices', () => {
     const s = r.midi.state;
     expect(s.kind === 'connected' && s.inputs.map((i) => i.name)).toEqual(['USB MIDI (1)', 'USB MIDI (2)', 'MIDI input']);
   });
+
+  it('keeps each twin keyboard its number when one is unplugged and plugged back', async () => {
+    const r = rig();
+    const x = new FakePort('x', 'Digital Piano');
+    const y = new FakePort('y', 'Digital Piano');
+    r.access.inputs.set('x', x);
+    r.access.inputs.set('y', y);
+    await r.midi.connect();
+    const names = () => {
+      const s = r.midi.state;
+      return s.kind === 'connected' ? Object.fromEntries(s.inputs.map((i) => [i.id, i.name])) : {};
+    };
+    expect(names()).toEqual({ x: 'Digital Piano (1)', y: 'Digital Piano (2)' });
+    r.access.unplug(x, 1100);
+    expect(names(), 'alone, it needs no number').toEqual({ y: 'Digital Piano' });
+    r.access.plug(x, 1200);
+    expect(names(), 'back, as it was: the same keyboard, the same name').toEqual({ x: 'Digital Piano (1)', y: 'Digital Piano (2)' });
+  });
 });
 
 describe('MidiInput: selecting an input', () => {
