@@ -212,7 +212,9 @@ describe('the stage in Chromium (issue 2)', () => {
     expect((await look()).bar, 'folded again').toBeLessThan(0.1 * folded.height);
     expect(await rec.isVisible(), 'Record stays while recording').toBe(true);
     expect(await page.locator('#bar .rec-status').isVisible(), 'and its count').toBe(true);
-    await rec.click();
+    // Stopped from the keyboard (a pointer's click gives the focus up anyway: focus.ts).
+    await rec.focus();
+    await page.keyboard.press('Enter');
     await page.waitForFunction(() => !document.querySelector('#bar .rec-button')!.classList.contains('recording'));
     expect(await rec.isVisible(), 'folded away once stopped').toBe(false);
     // The keyboard's focus, on the Record button that was just hidden, moves to the fold button.
