@@ -101,6 +101,8 @@ export class Player {
   private wasPlaying = false;
   /** Start again at the end (the built-in demo dances on until someone plays). */
   repeat = false;
+  /** Inside giveWay's pause: its releases are not delivered. */
+  private givingWay = false;
 
   private readonly out: TransportOutput = {
     event: (ev) => this.deliver(ev),
@@ -192,6 +194,25 @@ export class Player {
     this.afterChange();
   }
 
+  /**
+   * Pause because live playing takes over (issue 4 item 8), before the live note goes out.
+   * The retraction already silences the voice and releases every string (the simulation's
+   * flush); the piece's own releases, stamped at the cut's heard time, a few ms after the
+   * live note, are not sent: a note-off for a pitch the piece held would end the live key
+   * struck on it, in the dance and in the shared voice.
+   */
+  giveWay(): void {
+    const t = this.transport;
+    if (t === null || !t.playing) return;
+    this.givingWay = true;
+    try {
+      t.pause(this.cutTime(), this.out);
+    } finally {
+      this.givingWay = false;
+    }
+    this.afterChange();
+  }
+
   toggle(): void {
     if (this.playing) this.pause();
     else this.play();
@@ -276,6 +297,7 @@ export class Player {
   }
 
   private deliver(ev: ScheduledEvent): void {
+    if (this.givingWay) return; // giveWay: the cut's releases (see there)
     const a = this.audio;
     if (a !== null && a.ctx.state === 'running') this.sound(a, ev);
     this.hooks.onEvent?.(ev.event);

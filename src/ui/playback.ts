@@ -79,7 +79,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   // note that takes over with them.
   app.beforeInput((e) => {
     if (e.kind === 'noteOn' && e.source !== 'file' && player.playing) {
-      player.pause();
+      player.giveWay();
       inputs.piano.clearSounding('file');
     }
   });

@@ -1,5 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import type { PerformanceEvent } from '../../../src/midi/events.ts';
+import { noteOn, type PerformanceEvent } from '../../../src/midi/events.ts';
+import { Simulation } from '../../../src/sim/simulation.ts';
+import { DEFAULT_SETTINGS } from '../../../src/sim/settings.ts';
 import { Player, START_LEAD_S, type BeatGrid, type PlaybackVoice, type PlayerAudio } from '../../../src/player/player.ts';
 import { checkBalanced, makePiece, note } from './helpers.ts';
 
@@ -192,5 +194,46 @@ describe('Player: pause, seek and the scheduled future', () => {
     player.pause();
     time.advance(0.1);
     expect(grids.at(-1)).toBe(null);
+  });
+});
+
+describe('Player.giveWay: a piece gives way to live playing (issue 4 item 8)', () => {
+  /** A piece holding C6 from 0.2 s to 6 s, played into a real Simulation as the app wires it. */
+  function heldAfterTakeover(livePitch: number, giveWay: boolean): number {
+    const sim = new Simulation({ settings: { ...DEFAULT_SETTINGS, settle: 1 }, seed: 7, startTime: 0 });
+    let clock = 0;
+    let tick: (() => void) | null = null;
+    // App.input: the take-over first (App.beforeInput), then the dance.
+    const input = (e: PerformanceEvent): void => {
+      if (e.kind === 'noteOn' && e.source !== 'file' && player.playing) {
+        if (giveWay) player.giveWay();
+        else player.pause();
+      }
+      sim.push(e);
+    };
+    const player = new Player(
+      { onEvent: input, onRetract: (t) => sim.flush(t) },
+      { now: () => clock, setInterval: (fn) => ((tick = fn), 1), clearInterval: () => (tick = null) },
+    );
+    player.load(makePiece([note(84, 0.2, 6)]));
+    player.play();
+    for (; clock < 1; clock += 0.025) {
+      sim.advanceTo(clock);
+      (tick as (() => void) | null)?.();
+    }
+    input(noteOn(clock, livePitch, 110, 'midi')); // held from here on
+    expect(player.playing, 'the piece gave way').toBe(false);
+    for (const end = clock + 1.5; clock < end; clock += 0.025) {
+      sim.advanceTo(clock);
+      (tick as (() => void) | null)?.();
+    }
+    return sim.mapper.debugCounts().sounding;
+  }
+
+  it('keeps the live key struck on a pitch the piece was holding', () => {
+    expect(heldAfterTakeover(84, true), 'the live C6 still sounds').toBe(1);
+    // A plain pause sends the piece's releases at the cut's heard time, after the live note.
+    expect(heldAfterTakeover(84, false), 'what a pause did').toBe(0);
+    expect(heldAfterTakeover(86, true), 'another pitch, as always').toBe(1);
   });
 });
