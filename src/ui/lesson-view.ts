@@ -19,7 +19,7 @@ import { makeReport, noteName, reportText, type LessonReport } from '../lesson/r
 import { renderReport } from '../lesson/report-view.ts';
 import type { Take } from '../lesson/take.ts';
 import type { Piece } from '../player/piece.ts';
-import { fromHere, handOf } from '../player/piece.ts';
+import { fromHere, handOf, startingPoint } from '../player/piece.ts';
 import type { GhostMode } from '../render/stage.ts';
 import { DANCE_SEED } from '../sim/settings.ts';
 import type { App } from './app.ts';
@@ -242,8 +242,12 @@ export class LessonView {
     return (60 / pieceBeatSeconds(this.refPiece)) * this.playback.player.rate;
   }
 
-  /** Opens the lesson on the piece loaded (from the player's position). False, with a message, when there is no piece. */
-  open(mode?: FollowMode): boolean {
+  /**
+   * Opens the lesson on the piece loaded, from the player's position (fromHere), or from
+   * `start` when given (a link's start: taken at its word, but for startingPoint's rule). False,
+   * with a message, when there is no piece.
+   */
+  open(mode?: FollowMode, start?: number): boolean {
     if (mode !== undefined) this.setMode(mode);
     if (this.refLoaded === null || this.refPiece === null) {
       this.app.messages.show('warn', 'Open a piece first (drop a .mid file), then start the lesson.');
@@ -252,7 +256,7 @@ export class LessonView {
     const player = this.playback.player;
     const onRef = this.playback.current() === this.refLoaded;
     // From where the player stands, unless the piece has been played to its end.
-    const start = onRef ? fromHere(this.refPiece.notes, player.position(), player.playing) : 0;
+    const from = !onRef ? 0 : start !== undefined ? startingPoint(this.refPiece.notes, start) : fromHere(this.refPiece.notes, player.position(), player.playing);
     player.pause();
     if (!this.opened) {
       this.opened = true;
@@ -261,7 +265,7 @@ export class LessonView {
     this.panel.hidden = false;
     this.button.setAttribute('aria-pressed', 'true');
     this.button.classList.add('active');
-    this.begin(start);
+    this.begin(from);
     return true;
   }
 

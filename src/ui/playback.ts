@@ -134,7 +134,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   attachDropZone(document.body, app, (f) => void openFile(f));
 
   // The built-in demo: loaded and dancing on first open, round and round until someone plays.
-  // Its bytes are fetched once; a failure is said once.
+  // Its bytes are fetched once; a failure is said, and the next request tries again.
   let demoBytes: Promise<Uint8Array | null> | null = null;
   function fetchDemo(): Promise<Uint8Array | null> {
     demoBytes ??= fetch(DEMO_URL)
@@ -146,6 +146,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
         (buf) => new Uint8Array(buf),
         (err: unknown) => {
           app.messages.show('warn', `The demo piece could not be loaded (${String(err)}). Play, or drop a .mid file.`);
+          demoBytes = null; // tried again the next time it is asked for (a network blip)
           return null;
         },
       );

@@ -19,7 +19,7 @@ export interface LessonLink {
   reference(): LoadedPiece | null;
   /** Piece seconds the lesson starts from. */
   readonly startPosition: number;
-  open(mode?: LessonMode): boolean;
+  open(mode?: LessonMode, start?: number): boolean;
   close(): void;
 }
 
@@ -50,6 +50,8 @@ export class ShareUI {
   private readonly copyBtn: HTMLButtonElement;
   private linkText = '';
   private busy = false;
+  /** Counts apply() calls: a link opened while an earlier one still loads wins over it. */
+  private applying = 0;
 
   constructor(private readonly ctx: ShareContext, barSlot: HTMLElement, panelHost: HTMLElement) {
     this.button = el('button', { type: 'button', class: 'share-button', title: 'Make a link to this piece, these settings and this view' }, 'Share');
@@ -164,8 +166,10 @@ export class ShareUI {
    */
   async apply(hash: string): Promise<boolean> {
     const { app, playback } = this.ctx;
+    const call = ++this.applying;
     const r = await decodeShareHash(hash);
     if (!r.found) return false;
+    if (call !== this.applying) return true; // a newer link came while this one was read
     // A link opened in the same tab over the user's own piece keeps that piece when its own fails.
     const before = playback.current();
     const demoSays = before !== null && before.kind !== 'demo' ? ' The current piece plays on.' : ' The built-in demo plays instead.';
@@ -190,6 +194,8 @@ export class ShareUI {
         // A link that names no piece is a link to the demo: the demo, in place of whatever is
         // loaded (a link opened in the same tab), and a lesson on it once it is there.
         void playback.playDemo(true).then((isDemo) => {
+          if (call !== this.applying) return;
+          // Not the demo: it failed to load (said so), or the user opened a piece meanwhile.
           if (isDemo) this.finish(s, s.lesson);
         });
         return true;
@@ -211,6 +217,7 @@ export class ShareUI {
                 : `Loading piece from ${host}… ${Math.round(loadedBytes / 1024)} kB`,
             ),
         });
+        if (call !== this.applying) return true; // a newer link was opened meanwhile: it wins
         this.showProgress(null);
         const changed = playback.current() !== before && playback.current()?.kind !== 'demo';
         if (changed) return true; // the user opened something else meanwhile: theirs wins
@@ -242,8 +249,12 @@ export class ShareUI {
     if (s.tempo !== undefined) player.setRate(s.tempo);
     // A link made at a piece's end (before links were made from the top there) opens at the top.
     const start = player.piece !== null ? startingPoint(player.piece.notes, s.start) : 0;
-    if (start > 0) player.seek(start);
-    if (openLesson) lesson.open(s.mode);
+    // Always: the piece may be one already playing here (the demo, when a demo link is opened in
+    // the same tab), which must start where the link says, 0 included.
+    player.seek(start);
+    // The lesson gets the link's start itself: derived from a player that plays, it would be
+    // taken for a piece just begun and moved to the top (fromHere).
+    if (openLesson) lesson.open(s.mode, start);
     else {
       // A link without a lesson, opened in the same tab during one: the link's view is no lesson.
       lesson.close();

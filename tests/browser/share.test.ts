@@ -161,12 +161,14 @@ describe('share links (issue 5)', () => {
     await waitFor(page, () => window.__ayatsuri?.playing() === true, 60_000, 'demo playing');
     await dropFile(page, scale(), 'my-piece.mid');
     await waitFor(page, () => window.__ayatsuri.piece()?.name === 'my-piece.mid', 30_000, 'the dropped file loaded');
-    // A link to the demo (it names no piece) at 5 s, in a lesson: the demo replaces the file.
-    const demoLink = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 5, lesson: true, mode: 'wait' });
+    // A link to the demo (it names no piece) at 2 s, in a lesson: the demo replaces the file,
+    // and the lesson starts at the link's 2 s (the demo plays as it loads, but a link's start is
+    // not a piece just begun).
+    const demoLink = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 2, lesson: true, mode: 'wait' });
     if (!demoLink.ok) throw new Error(demoLink.message);
     await page.evaluate((hash) => (location.hash = hash), demoLink.hash);
     await waitFor(page, () => /demo/i.test(window.__ayatsuri.piece()?.name ?? '') && (window.__ayatsuri as unknown as { lesson(): Lesson }).lesson().open, 30_000, 'the demo, in a lesson');
-    expect((await lessonNow(page)).position, 'from the link’s start').toBeCloseTo(5, 1);
+    expect((await lessonNow(page)).position, 'from the link’s start').toBeCloseTo(2, 1);
     expect(await page.locator('.lesson-title').innerText()).toMatch(/demo/i);
     // A file dropped in the lesson: a fresh lesson on it, waiting for the student, not playing.
     await dropFile(page, scale(), 'second.mid');
@@ -238,6 +240,30 @@ describe('share links (issue 5)', () => {
     await waitFor(page, () => (document.querySelector('.share-link') as HTMLInputElement | null)?.value.includes('#v=1') === true, 20_000, 'the link');
     expect(await page.locator('.share-link').inputValue()).not.toContain('<');
     expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('a link opened while an earlier link’s piece still downloads wins over it', async () => {
+    let release: () => void = () => {};
+    const held = new Promise<void>((res) => {
+      release = res;
+    });
+    const bytes = scale();
+    const { page, context, errors } = await openServed(`#v=1&t=3&lesson=1&u=https://${HOST}/music/slow.mid`, async (route) => {
+      await held;
+      await route.fulfill({ status: 200, headers: { 'access-control-allow-origin': '*', 'content-type': 'audio/midi' }, body: Buffer.from(bytes) });
+    });
+    await waitFor(page, () => /Loading piece from/.test(document.querySelector('.share-progress')?.textContent ?? ''), 60_000, 'the first link downloading');
+    // The user opens a link to the demo instead; then the first download arrives.
+    const demoLink = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS, build: 'male' }, start: 0, lesson: false });
+    if (!demoLink.ok) throw new Error(demoLink.message);
+    await page.evaluate((hash) => (location.hash = hash), demoLink.hash);
+    await waitFor(page, () => window.__ayatsuri.settings().build === 'male', 10_000, 'the second link applied');
+    release();
+    await page.waitForTimeout(2000);
+    expect((await page.evaluate(() => window.__ayatsuri.piece()))!.name, 'the second link’s piece stays').toMatch(/demo/i);
+    expect(await page.evaluate(() => (window.__ayatsuri as unknown as { lesson(): { open: boolean } }).lesson().open), 'nor the first link’s lesson').toBe(false);
+    expect(errors.filter((e) => !/Failed to load resource/.test(e))).toEqual([]);
     await context.close();
   });
 
