@@ -240,6 +240,26 @@ export class MidiInput {
     return p;
   }
 
+  /**
+   * The input the user wants: the one listened to, or one picked earlier that is unplugged now
+   * (listened to again when it comes back). What to remember between visits.
+   */
+  get wanted(): string | 'all' {
+    return this.lostSelection ?? this.selected;
+  }
+
+  /**
+   * Picks `inputId` if it is there, and otherwise as soon as it is plugged in (a choice
+   * remembered from an earlier visit); all inputs are listened to meanwhile.
+   */
+  prefer(inputId: string | 'all'): void {
+    if (inputId === 'all' || this.devices.has(inputId)) this.select(inputId);
+    else if (this.access !== null) {
+      this.lostSelection = inputId;
+      this.publishDevices();
+    }
+  }
+
   /** Listen to one input, or to all (the default). An unknown id is ignored. */
   select(inputId: string | 'all'): void {
     if (inputId !== 'all' && !this.devices.has(inputId)) return;

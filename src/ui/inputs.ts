@@ -72,8 +72,7 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
     if (s.kind === 'connected' || s.kind === 'no-devices') seenConnected = true;
     previous = now;
     // Remembered: connected (and which input), or refused. A keyboard unplugged is still wanted.
-    if (s.kind === 'connected') store.setMidi(true, s.selected);
-    else if (s.kind === 'no-devices') store.setMidi(true, store.prefs.midi.input);
+    if (s.kind === 'connected' || s.kind === 'no-devices') store.setMidi(true, midi.wanted);
     else if (s.kind === 'denied' || s.kind === 'unsupported') store.setMidi(false, 'all');
   });
   createMidiControl(app.bar.midiSlot, midi);
@@ -84,7 +83,7 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
     const m = midi.stats;
     return `MIDI received ${m.received} · dropped by the flood guard ${m.dropped} · ignored ${m.ignored}`;
   });
-  reconnect(midi, store.prefs.midi);
+  reconnect(midi, store);
 
   app.onInput((e) => {
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
@@ -104,23 +103,19 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
  * has already granted MIDI to the page (no prompt without a click), and the input picked then
  * is picked again when it is there.
  */
-function reconnect(midi: MidiInput, last: Prefs['midi']): void {
+function reconnect(midi: MidiInput, store: InputPrefs): void {
+  const last = store.prefs.midi;
   if (!last.connected) return;
   const perms = (globalThis as { navigator?: { permissions?: { query(d: { name: string }): Promise<{ state: string }> } } }).navigator?.permissions;
   if (perms === undefined) return;
   perms.query({ name: 'midi' }).then(
     (status) => {
       if (status.state !== 'granted') return;
-      let picked = last.input === 'all';
-      const unsubscribe = midi.subscribe((s) => {
-        if (picked || s.kind !== 'connected') return;
-        if (s.inputs.some((i) => i.id === last.input)) {
-          picked = true;
-          midi.select(last.input);
-        }
+      // The input picked then, now or as soon as it is plugged in (a choice made meanwhile is the user's).
+      void midi.connect().then(() => {
+        midi.prefer(last.input);
+        store.setMidi(true, midi.wanted); // also while that input is away, which publishes nothing
       });
-      // Only at the reconnection: a choice the user makes afterwards is theirs.
-      void midi.connect().then(unsubscribe);
     },
     () => {}, // a browser that cannot say (Firefox): the user connects with the button
   );

@@ -166,6 +166,29 @@ describe('MidiInput: devices', () => {
     expect(s.kind === 'connected' && s.inputs.map((i) => i.name)).toEqual(['USB MIDI (1)', 'USB MIDI (2)', 'MIDI input']);
   });
 
+  it('wants the input the user picked while it is unplugged, and one preferred before it is plugged in', async () => {
+    const r = rig();
+    const a = new FakePort('a', 'Piano A');
+    const b = new FakePort('b', 'Piano B');
+    r.access.inputs.set('a', a);
+    r.access.inputs.set('b', b);
+    await r.midi.connect();
+    r.midi.select('b');
+    r.access.unplug(b, 1100);
+    const s = r.midi.state;
+    expect(s.kind === 'connected' && s.selected, 'listening to what is left').toBe('all');
+    expect(r.midi.wanted, 'but B is still the choice').toBe('b');
+    // A choice remembered from an earlier visit, for a keyboard not switched on yet.
+    r.midi.prefer('c');
+    expect(r.midi.wanted).toBe('c');
+    const c = new FakePort('c', 'Piano C');
+    r.access.plug(c, 1200);
+    const t = r.midi.state;
+    expect(t.kind === 'connected' && t.selected, 'picked as it comes').toBe('c');
+    r.midi.select('all');
+    expect(r.midi.wanted, 'a choice of all inputs is a choice too').toBe('all');
+  });
+
   it('keeps each twin keyboard its number when one is unplugged and plugged back', async () => {
     const r = rig();
     const x = new FakePort('x', 'Digital Piano');
