@@ -4,7 +4,7 @@
  * page's clock; the offline CLI (`trace`) drives it with frame times; tests drive it by
  * hand. Same events in, same poses out, in the browser and in Node.
  */
-import type { PerformanceEvent } from '../midi/events.ts';
+import { noteOff, type PerformanceEvent } from '../midi/events.ts';
 import { Mapper } from '../mapping/mapper.ts';
 import type { MappingSettings } from '../mapping/mapper.ts';
 import {
@@ -59,6 +59,8 @@ export class Simulation {
   /** The note-on of each key held now (null: up), and the pedal's down event while it is down. */
   private readonly held: (PerformanceEvent | null)[] = new Array<PerformanceEvent | null>(128).fill(null);
   private pedal: PerformanceEvent | null = null;
+  /** 1 where a held note's key is up and the pedal holds it. */
+  private readonly sustained = new Uint8Array(128);
   /** Time stamp of the newest event applied (-1 before any). */
   lastEventTime = -1;
   /** Steps skipped because a call asked to catch up more than MAX_CATCH_UP_S. */
@@ -101,11 +103,30 @@ export class Simulation {
 
   private apply(ev: PerformanceEvent): void {
     this.mapper.handle(ev);
-    // The keys held now, so a new puppet (a build switch) takes them over.
-    if (ev.kind === 'noteOn') this.held[ev.note] = ev;
-    else if (ev.kind === 'noteOff') this.held[ev.note] = null;
-    else if (ev.kind === 'allNotesOff') this.held.fill(null);
-    else if (ev.kind === 'pedal') this.pedal = ev.down ? ev : null;
+    // The notes sounding now, so a new puppet (a build switch) takes them over: keys held, and
+    // keys let go under the pedal, as the mapper keeps them (§4: a sustained note still holds).
+    if (ev.kind === 'noteOn') {
+      this.held[ev.note] = ev;
+      this.sustained[ev.note] = 0;
+    } else if (ev.kind === 'noteOff') {
+      if (this.pedal !== null && this.held[ev.note] !== null) this.sustained[ev.note] = 1;
+      else this.held[ev.note] = null;
+    } else if (ev.kind === 'pedal') {
+      if (ev.down) this.pedal = ev;
+      else {
+        this.pedal = null;
+        for (let k = 0; k < 128; k++) {
+          if (this.sustained[k] === 0) continue;
+          this.sustained[k] = 0;
+          this.held[k] = null;
+        }
+      }
+    } else if (ev.kind === 'allNotesOff') {
+      // The mapper lets go of everything, the pedal included.
+      this.held.fill(null);
+      this.sustained.fill(0);
+      this.pedal = null;
+    }
     if (ev.time > this.lastEventTime) this.lastEventTime = ev.time;
   }
 
@@ -191,11 +212,16 @@ export class Simulation {
     const t = this.time;
     if (this.pedal !== null) this.mapper.handle({ ...this.pedal, time: t });
     for (const e of held) this.mapper.handle({ ...e, time: t });
+    // Keys already let go under the pedal: released again, so the pedal holds them as before.
+    for (const e of held) {
+      if (e.kind === 'noteOn' && this.sustained[e.note] !== 0) this.mapper.handle(noteOff(t, e.note, e.source, e.channel));
+    }
   }
 
   /** Release every string and forget waiting events after `time` (a seek, a new piece, a panic). */
   flush(time: number): void {
     this.held.fill(null);
+    this.sustained.fill(0);
     this.pedal = null;
     this.queue.dropAfter(time);
     this.mapper.reset(this.time);

@@ -150,6 +150,51 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(Math.abs(hands(sim) - hands(maleRest)), 'released: the hands come down').toBeLessThan(0.05);
   });
 
+  it('keeps through a build switch what the pedal holds, and not a pedal a panic let go', () => {
+    const to = (x: Simulation, t: number): void => {
+      while (x.time < t) x.advanceTo(Math.min(t, x.time + 0.05));
+    };
+    const pose = new Float64Array(POSE_LENGTH);
+    const hands = (x: Simulation): number => {
+      x.writePose(pose);
+      return Math.max(attachY(pose, S_HAND_L), attachY(pose, S_HAND_R));
+    };
+    const pedal = (t: number, down: boolean): PerformanceEvent => ({ kind: 'pedal', time: t, down, channel: 0, source: 'keys' });
+    const chord = [84, 88, 91];
+    const settings = { ...DEFAULT_SETTINGS, settle: 1 };
+    /** Hands at 3.5 s after `play` from 1 s, on a male puppet: from the start, or switched to at 2 s. */
+    const after = (switched: boolean, play: (x: Simulation) => void, more?: (x: Simulation) => void, until = 3.5): number => {
+      const x = new Simulation({ settings: { ...settings, build: switched ? 'female' : 'male' }, seed: 7 });
+      to(x, 1);
+      play(x);
+      to(x, 2);
+      if (switched) x.setSettings({ build: 'male' });
+      more?.(x);
+      to(x, until);
+      return hands(x);
+    };
+    // Struck and let go under the pedal: sustained, the hands stay up.
+    const sustained = (x: Simulation): void => {
+      x.push(pedal(1, true));
+      for (const n of chord) x.push(noteOn(1.05, n, 110, 'keys'));
+      for (const n of chord) x.push(noteOff(1.3, n, 'keys'));
+    };
+    const rest = after(false, () => {});
+    expect(after(false, sustained) - rest, 'the pedal holds the chord').toBeGreaterThan(0.1);
+    expect(after(true, sustained) - rest, 'and still does on the new puppet').toBeGreaterThan(0.5 * (after(false, sustained) - rest));
+    // The pedal down, then all notes off (CC123): the mapper let the pedal go, so a chord tapped
+    // after the switch comes down again.
+    const panic = (x: Simulation): void => {
+      x.push(pedal(1, true));
+      x.push({ kind: 'allNotesOff', time: 1.1, source: 'midi' });
+    };
+    const tap = (x: Simulation): void => {
+      for (const n of chord) x.push(noteOn(2.5, n, 110, 'midi'));
+      for (const n of chord) x.push(noteOff(2.7, n, 'midi'));
+    };
+    expect(after(true, panic, tap, 5) - rest, 'no pedal put back by the switch').toBeLessThan(0.05);
+  });
+
   it('reports in each pose the split it dances by: the setting, or the hands it follows (§4.1.2)', () => {
     const pose = new Float64Array(POSE_LENGTH);
     const fixed = new Simulation({ settings: { ...DEFAULT_SETTINGS, followHands: false, split: 55 }, seed: 7 });
