@@ -217,6 +217,8 @@ export class App {
   changeSettings(s: Partial<DanceSettings>): void {
     const next = sanitizeSettings(s, this.settings).settings;
     this.settings = next;
+    // The next pose reports the split again, with whether it is tracked now (onSplit).
+    this.lastSplit = Number.NaN;
     this.bar.show(next);
     this.sim?.setSettings(next);
     for (const fn of this.settingsListeners) fn(next);

@@ -24,7 +24,10 @@ export function releaseFocusAfterPointerUse(doc: Document): void {
   // is the keyboard's.
   doc.addEventListener(
     'keydown',
-    () => {
+    (e) => {
+      // Not a held key's repeats (a note or Shift held while the pointer clicks B): they are no
+      // keyboard use of the control.
+      if (e.repeat) return;
       pressed = null;
     },
     true,

@@ -91,8 +91,11 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
   });
   // The marker shows the split the dance uses: the setting at once when it changes, then what
   // the worker reports, which moves with the hands while Follow the hands is on (dashed).
-  piano.setSplit(app.currentSettings.split);
-  app.onSettings((s) => piano.setSplit(s.split));
+  // (With Follow the hands on, a change of another setting must not put the fixed split back.)
+  piano.setSplit(app.currentSettings.split, app.currentSettings.followHands);
+  app.onSettings((s) => {
+    if (!s.followHands) piano.setSplit(s.split);
+  });
   app.onSplit((note, tracked) => piano.setSplit(note, tracked));
 
   return { midi, keyboard, piano };

@@ -373,6 +373,12 @@ describe('live play moves the puppet (issue 3)', () => {
         throw new Error(`the marker did not move between the hands (${String(e)}); it reads ${await marker.getAttribute('title')}`);
       });
     expect(await marker.getAttribute('class')).toContain('is-tracked');
+    // Another setting changed meanwhile leaves the marker on the split the dance uses (tracked),
+    // not the fixed setting drawn solid.
+    await page.locator('#bar .settings summary').click();
+    await page.locator('#set-stiffness').fill('0.9');
+    await page.waitForTimeout(100);
+    expect(await marker.getAttribute('class'), 'still the tracked split').toContain('is-tracked');
     expect(errors).toEqual([]);
     await context.close();
   });
