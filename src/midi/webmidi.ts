@@ -175,6 +175,10 @@ export class MidiInput {
     this.emit = onEvent;
     this.now = options.now ?? (() => performance.now());
     this.maxStarts = options.maxStartsPerSecond ?? DEFAULT_MAX_STARTS_PER_SECOND;
+    // A browser without Web MIDI (Safari) says so from the start, rather than offer a Connect
+    // button that can only lead there.
+    const nav = (globalThis as { navigator?: { requestMIDIAccess?: unknown } }).navigator;
+    if (nav === undefined || typeof nav.requestMIDIAccess !== 'function') this.current = { kind: 'unsupported' };
   }
 
   get state(): MidiState {

@@ -241,7 +241,7 @@ describe('the stage in Chromium (issue 2)', () => {
     await context.close();
   });
 
-  it('opens the settings inside the window and over the stats, at every common width', async () => {
+  it('opens the settings inside the window and over the stats, at every common width, the stats in the window too', async () => {
     const { page, context, errors } = await openApp(h);
     await waitFor(page, () => window.__ayatsuri?.poses() > 5, 60_000, 'poses');
     await page.locator('#toggle-stats').click();
@@ -275,11 +275,12 @@ describe('the stage in Chromium (issue 2)', () => {
           }
         }
         stats.style.pointerEvents = '';
-        return { left: b.left, right: b.right, onTop };
+        return { left: b.left, right: b.right, onTop, statsRight: stats.getBoundingClientRect().right };
       });
       expect(r.left, `${w}×${hgt}: the panel's left edge is in the window`).toBeGreaterThanOrEqual(0);
       expect(r.right, `${w}×${hgt}: the panel's right edge is in the window`).toBeLessThanOrEqual(w);
       expect(r.onTop, `${w}×${hgt}: the panel is drawn over the stats`).toBe(true);
+      expect(r.statsRight, `${w}×${hgt}: the stats stay in the window`).toBeLessThanOrEqual(w);
     }
     expect(errors).toEqual([]);
     await context.close();

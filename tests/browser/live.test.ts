@@ -383,6 +383,16 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('in a browser without Web MIDI says so from the start, with no Connect button to press', async () => {
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'unsupported', devices: [] } });
+    await waitFor(page, () => window.__ayatsuri?.poses() > 5, 60_000, 'poses');
+    expect(await page.locator('.ay-midi').getAttribute('data-state')).toBe('unsupported');
+    expect(await page.locator('.ay-midi-status').innerText()).toMatch(/no Web MIDI/);
+    expect(await page.locator('.ay-midi-connect').isVisible(), 'nothing to connect').toBe(false);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('does not play notes while typing in a form field', async () => {
     const { page, context } = await openApp(h);
     await ready(page);

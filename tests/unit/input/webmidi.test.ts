@@ -56,6 +56,7 @@ describe('MidiInput: permission and support', () => {
     vi.stubGlobal('navigator', {});
     const states: MidiState[] = [];
     const midi = new MidiInput(() => {}, (s) => states.push(s));
+    expect(midi.state, 'from the start, before any Connect').toEqual({ kind: 'unsupported' });
     await midi.connect();
     expect(midi.state).toEqual({ kind: 'unsupported' });
     expect(describeMidiState(midi.state)).toMatch(/Safari/);
