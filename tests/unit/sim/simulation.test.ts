@@ -8,6 +8,18 @@ function attachY(pose: Float64Array, s: number): number {
   return pose[POSE_STRINGS_OFFSET + s * POSE_STRING_STRIDE + 4];
 }
 
+/** Advances `x` to `t` in steps the catch-up limit (MAX_CATCH_UP_S) leaves whole. */
+function advanceInSteps(x: Simulation, t: number): void {
+  while (x.time < t) x.advanceTo(Math.min(t, x.time + 0.05));
+}
+
+const handsPose = new Float64Array(POSE_LENGTH);
+/** The higher hand's attachment height (m) now. */
+function handsY(x: Simulation): number {
+  x.writePose(handsPose);
+  return Math.max(attachY(handsPose, S_HAND_L), attachY(handsPose, S_HAND_R));
+}
+
 function performance(seed: number): PerformanceEvent[] {
   let x = seed >>> 0;
   const rnd = () => ((x = (Math.imul(x, 1664525) + 1013904223) >>> 0) / 4294967296);
@@ -113,15 +125,6 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
   });
 
   it('keeps a held chord\'s limbs up through a build switch, and lets them down at the release', () => {
-    /** Advances in steps the catch-up limit (MAX_CATCH_UP_S) leaves whole. */
-    const to = (x: Simulation, t: number): void => {
-      while (x.time < t) x.advanceTo(Math.min(t, x.time + 0.05));
-    };
-    const pose = new Float64Array(POSE_LENGTH);
-    const hands = (x: Simulation): number => {
-      x.writePose(pose);
-      return Math.max(attachY(pose, S_HAND_L), attachY(pose, S_HAND_R));
-    };
     const chord = [84, 88, 91];
     // Settle 1, so the puppet comes to rest soon after the release (at the default it swings on).
     const settings = { ...DEFAULT_SETTINGS, settle: 1 };
@@ -129,49 +132,41 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     // The same chord on a male puppet from the start: what the switched one should do.
     const male = new Simulation({ settings: { ...settings, build: 'male' }, seed: 7 });
     const maleRest = new Simulation({ settings: { ...settings, build: 'male' }, seed: 7 });
-    to(sim, 1);
-    to(male, 1);
+    advanceInSteps(sim, 1);
+    advanceInSteps(male, 1);
     for (const n of chord) {
       sim.push(noteOn(1, n, 110, 'midi'));
       male.push(noteOn(1, n, 110, 'midi'));
     }
-    to(sim, 2);
+    advanceInSteps(sim, 2);
     sim.setSettings({ build: 'male' }); // the keys stay down
-    to(sim, 3.5);
-    to(male, 3.5);
-    to(maleRest, 3.5);
+    advanceInSteps(sim, 3.5);
+    advanceInSteps(male, 3.5);
+    advanceInSteps(maleRest, 3.5);
     expect(sim.spec.bodies.length).toBe(14);
-    const rest = hands(maleRest);
-    expect(hands(male) - rest, 'a held chord holds the hands up').toBeGreaterThan(0.1);
-    expect(hands(sim) - rest, 'the new puppet takes the held chord over').toBeGreaterThan(0.5 * (hands(male) - rest));
+    const rest = handsY(maleRest);
+    expect(handsY(male) - rest, 'a held chord holds the hands up').toBeGreaterThan(0.1);
+    expect(handsY(sim) - rest, 'the new puppet takes the held chord over').toBeGreaterThan(0.5 * (handsY(male) - rest));
     for (const n of chord) sim.push(noteOff(3.5, n, 'midi'));
-    to(sim, 7);
-    to(maleRest, 7);
-    expect(Math.abs(hands(sim) - hands(maleRest)), 'released: the hands come down').toBeLessThan(0.05);
+    advanceInSteps(sim, 7);
+    advanceInSteps(maleRest, 7);
+    expect(Math.abs(handsY(sim) - handsY(maleRest)), 'released: the hands come down').toBeLessThan(0.05);
   });
 
   it('keeps through a build switch what the pedal holds, and not a pedal a panic let go', () => {
-    const to = (x: Simulation, t: number): void => {
-      while (x.time < t) x.advanceTo(Math.min(t, x.time + 0.05));
-    };
-    const pose = new Float64Array(POSE_LENGTH);
-    const hands = (x: Simulation): number => {
-      x.writePose(pose);
-      return Math.max(attachY(pose, S_HAND_L), attachY(pose, S_HAND_R));
-    };
     const pedal = (t: number, down: boolean): PerformanceEvent => ({ kind: 'pedal', time: t, down, channel: 0, source: 'keys' });
     const chord = [84, 88, 91];
     const settings = { ...DEFAULT_SETTINGS, settle: 1 };
     /** Hands at 3.5 s after `play` from 1 s, on a male puppet: from the start, or switched to at 2 s. */
     const after = (switched: boolean, play: (x: Simulation) => void, more?: (x: Simulation) => void, until = 3.5): number => {
       const x = new Simulation({ settings: { ...settings, build: switched ? 'female' : 'male' }, seed: 7 });
-      to(x, 1);
+      advanceInSteps(x, 1);
       play(x);
-      to(x, 2);
+      advanceInSteps(x, 2);
       if (switched) x.setSettings({ build: 'male' });
       more?.(x);
-      to(x, until);
-      return hands(x);
+      advanceInSteps(x, until);
+      return handsY(x);
     };
     // Struck and let go under the pedal: sustained, the hands stay up.
     const sustained = (x: Simulation): void => {
@@ -208,9 +203,9 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
       follows.push(noteOn(t + 0.1, [86, 91, 88][i % 3], 80, 'midi'));
       follows.push(noteOff(t + 0.25, [62, 65, 69][i % 3], 'midi'));
       follows.push(noteOff(t + 0.25, [86, 91, 88][i % 3], 'midi'));
-      while (follows.time < t + 0.3) follows.advanceTo(follows.time + 0.05);
+      advanceInSteps(follows, t + 0.3);
     }
-    while (follows.time < t + 1.5) follows.advanceTo(follows.time + 0.05);
+    advanceInSteps(follows, t + 1.5);
     follows.writePose(pose);
     expect(pose[PH_SPLIT]).toBe(follows.mapper.trackedSplit);
     expect(pose[PH_SPLIT], 'above the setting: the left hand played E4–A4').toBeGreaterThan(DEFAULT_SETTINGS.split + 3);
