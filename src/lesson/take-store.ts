@@ -211,15 +211,23 @@ function errorName(e: unknown): string {
   return 'error';
 }
 
-function parseHeader(text: string): Header | null {
+/**
+ * A stored JSON object's fields, or null where `text` is not JSON or not an object (an entry
+ * damaged or edited by hand): each caller then checks every field it reads.
+ */
+export function parseJsonRecord(text: string): Record<string, unknown> | null {
   let v: unknown;
   try {
     v = JSON.parse(text);
   } catch {
     return null;
   }
-  if (typeof v !== 'object' || v === null) return null;
-  const o = v as Record<string, unknown>;
+  return typeof v === 'object' && v !== null ? (v as Record<string, unknown>) : null;
+}
+
+function parseHeader(text: string): Header | null {
+  const o = parseJsonRecord(text);
+  if (o === null) return null;
   const num = (x: unknown): x is number => typeof x === 'number' && Number.isFinite(x);
   if (o.v !== FORMAT_VERSION) return null;
   if (!num(o.bpm) || o.bpm < 20 || o.bpm > 300) return null;

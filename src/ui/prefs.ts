@@ -10,7 +10,7 @@
  * checks, so a damaged or hand-edited entry gives defaults, never a broken page; a browser that
  * refuses storage (a sandboxed frame, storage off, a full quota) just remembers nothing.
  */
-import type { StorageLike } from '../lesson/take-store.ts';
+import { parseJsonRecord, type StorageLike } from '../lesson/take-store.ts';
 import { DEFAULT_SETTINGS, sanitizeSettings, type DanceSettings } from '../sim/settings.ts';
 import { DEFAULT_BASE_NOTE, DEFAULT_VELOCITY_LEVEL, MAX_BASE_NOTE, MIN_BASE_NOTE, VELOCITY_LEVELS } from './keys.ts';
 
@@ -31,26 +31,24 @@ export const DEFAULT_PREFS: Prefs = {
 
 /** The prefs stored in `text` (null: none), every field checked; defaults for what is missing or wrong. */
 export function parsePrefs(text: string | null): Prefs {
-  if (text === null) return DEFAULT_PREFS;
-  let raw: unknown;
-  try {
-    raw = JSON.parse(text);
-  } catch {
-    return DEFAULT_PREFS;
-  }
-  if (typeof raw !== 'object' || raw === null) return DEFAULT_PREFS;
-  const o = raw as Record<string, unknown>;
+  const o = text === null ? null : parseJsonRecord(text);
+  if (o === null) return DEFAULT_PREFS;
   const settings = sanitizeSettings(o.settings, DEFAULT_SETTINGS).settings;
-  const k = typeof o.keyboard === 'object' && o.keyboard !== null ? (o.keyboard as Record<string, unknown>) : {};
+  const k = recordOf(o.keyboard);
   const base = k.baseNote;
   const level = k.velocityLevel;
   const keyboard = {
     baseNote: typeof base === 'number' && Number.isInteger(base) && base % 12 === 0 && base >= MIN_BASE_NOTE && base <= MAX_BASE_NOTE ? base : DEFAULT_BASE_NOTE,
     velocityLevel: typeof level === 'number' && Number.isInteger(level) && level >= 1 && level <= VELOCITY_LEVELS.length ? level : DEFAULT_VELOCITY_LEVEL,
   };
-  const m = typeof o.midi === 'object' && o.midi !== null ? (o.midi as Record<string, unknown>) : {};
+  const m = recordOf(o.midi);
   const input = typeof m.input === 'string' && m.input.length > 0 && m.input.length <= 256 ? m.input : 'all';
   return { settings, keyboard, midi: { connected: m.connected === true, input } };
+}
+
+/** A nested object's fields, or none. */
+function recordOf(x: unknown): Record<string, unknown> {
+  return typeof x === 'object' && x !== null ? (x as Record<string, unknown>) : {};
 }
 
 /** Reads the prefs once, and writes them back as parts change. Never throws. */
