@@ -54,6 +54,8 @@ function recordOf(x: unknown): Record<string, unknown> {
 /** Reads the prefs once, and writes them back as parts change. Never throws. */
 export class PrefsStore {
   private current: Prefs;
+  /** `current` as it is written: a change that changes nothing writes nothing. */
+  private currentText: string;
 
   constructor(private readonly storage: StorageLike | undefined) {
     let text: string | null = null;
@@ -63,6 +65,7 @@ export class PrefsStore {
       text = null;
     }
     this.current = parsePrefs(text);
+    this.currentText = JSON.stringify(this.current);
   }
 
   get prefs(): Prefs {
@@ -74,21 +77,20 @@ export class PrefsStore {
   }
 
   setKeyboard(baseNote: number, velocityLevel: number): void {
-    const k = this.current.keyboard;
-    if (k.baseNote === baseNote && k.velocityLevel === velocityLevel) return;
     this.write({ ...this.current, keyboard: { baseNote, velocityLevel } });
   }
 
   setMidi(connected: boolean, input: string): void {
-    const m = this.current.midi;
-    if (m.connected === connected && m.input === input) return;
     this.write({ ...this.current, midi: { connected, input } });
   }
 
   private write(next: Prefs): void {
+    const text = JSON.stringify(next);
+    if (text === this.currentText) return;
     this.current = next;
+    this.currentText = text;
     try {
-      this.storage?.setItem(PREFS_KEY, JSON.stringify(next));
+      this.storage?.setItem(PREFS_KEY, text);
     } catch {
       // Refused or full: remembered for this visit only.
     }
