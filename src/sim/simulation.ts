@@ -4,7 +4,7 @@
  * page's clock; the offline CLI (`trace`) drives it with frame times; tests drive it by
  * hand. Same events in, same poses out, in the browser and in Node.
  */
-import { noteOff, type PerformanceEvent } from '../midi/events.ts';
+import { noteOff, type NoteOnEvent, type PedalEvent, type PerformanceEvent } from '../midi/events.ts';
 import { Mapper } from '../mapping/mapper.ts';
 import type { MappingSettings } from '../mapping/mapper.ts';
 import {
@@ -56,9 +56,9 @@ export class Simulation {
   private readonly record: boolean;
   /** Simulated time reached, seconds on the page clock. */
   time: number;
-  /** The note-on of each key held now (null: up), and the pedal's down event while it is down. */
-  private readonly held: (PerformanceEvent | null)[] = new Array<PerformanceEvent | null>(128).fill(null);
-  private pedal: PerformanceEvent | null = null;
+  /** The note-on of each note sounding now (its key held, or let go under the pedal; null: silent), and the pedal's down event while it is down. */
+  private readonly held: (NoteOnEvent | null)[] = new Array<NoteOnEvent | null>(128).fill(null);
+  private pedal: PedalEvent | null = null;
   /** 1 where a held note's key is up and the pedal holds it. */
   private readonly sustained = new Uint8Array(128);
   /** Time stamp of the newest event applied (-1 before any). */
@@ -201,12 +201,13 @@ export class Simulation {
   }
 
   /**
-   * The keys held (and the pedal) struck again on the new puppet, now, in the order they were
-   * struck: switching the build while a chord is held keeps its limbs up, as the keys still
-   * light on the piano (the new mapper knew nothing of them).
+   * The notes sounding (and the pedal) struck again on the new puppet, now, in the order they
+   * were struck, and those the pedal held let go again under it: switching the build while a
+   * chord is held keeps its limbs up, as the keys still light on the piano (the new mapper knew
+   * nothing of them).
    */
   private replayHeld(): void {
-    const held: PerformanceEvent[] = [];
+    const held: NoteOnEvent[] = [];
     for (const e of this.held) if (e !== null) held.push(e);
     held.sort((a, b) => a.time - b.time);
     const t = this.time;
@@ -214,7 +215,7 @@ export class Simulation {
     for (const e of held) this.mapper.handle({ ...e, time: t });
     // Keys already let go under the pedal: released again, so the pedal holds them as before.
     for (const e of held) {
-      if (e.kind === 'noteOn' && this.sustained[e.note] !== 0) this.mapper.handle(noteOff(t, e.note, e.source, e.channel));
+      if (this.sustained[e.note] !== 0) this.mapper.handle(noteOff(t, e.note, e.source, e.channel));
     }
   }
 

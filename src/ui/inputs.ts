@@ -69,11 +69,12 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
     for (const d of previous) {
       if (!now.some((p) => p.id === d.id)) app.messages.show('warn', `MIDI keyboard disconnected: ${d.name}. Its notes were released.`);
     }
-    if (s.kind === 'connected' || s.kind === 'no-devices') seenConnected = true;
     previous = now;
     // Remembered: connected (and which input), or refused. A keyboard unplugged is still wanted.
-    if (s.kind === 'connected' || s.kind === 'no-devices') store.setMidi(true, midi.wanted);
-    else if (s.kind === 'denied' || s.kind === 'unsupported') store.setMidi(false, 'all');
+    if (s.kind === 'connected' || s.kind === 'no-devices') {
+      seenConnected = true;
+      store.setMidi(true, midi.wanted);
+    } else if (s.kind === 'denied' || s.kind === 'unsupported') store.setMidi(false, 'all');
   });
   createMidiControl(app.bar.midiSlot, midi);
   // The flood guard's drops are the MIDI decoder's, not the worker's: they get their own line.

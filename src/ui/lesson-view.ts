@@ -255,7 +255,8 @@ export class LessonView {
     }
     const player = this.playback.player;
     const onRef = this.playback.current() === this.refLoaded;
-    // From where the player stands, unless the piece has been played to its end.
+    // A link's start, or where the player stands (fromHere: the top for a piece just begun);
+    // the top too for a piece played to its end (startingPoint).
     const from = !onRef ? 0 : start !== undefined ? startingPoint(this.refPiece.notes, start) : fromHere(this.refPiece.notes, player.position(), player.playing);
     player.pause();
     if (!this.opened) {

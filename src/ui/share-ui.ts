@@ -90,7 +90,7 @@ export class ShareUI {
     const loaded = lesson.isOpen ? lesson.reference() : playback.current();
     // The built-in demo comes with the app: a link without a piece opens with it anyway.
     const shared = loaded === null || loaded.kind === 'demo' ? undefined : sharedPieceOf(loaded);
-    // A piece played to its end is shared from the top (startingPoint).
+    // From the player's position; from the top for a piece played to its end, or just begun (fromHere).
     const piece = playback.player.piece;
     const start = lesson.isOpen ? lesson.startPosition : piece !== null ? fromHere(piece.notes, playback.player.position(), playback.player.playing) : 0;
     return this.share(shared?.piece, shared?.fallbackUrl, start, lesson.isOpen);
