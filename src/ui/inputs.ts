@@ -1,12 +1,14 @@
 /**
  * The live inputs on the page (issue 3, items 1–4): Web MIDI, the computer keyboard and
  * the on-screen piano, each already normalised to PerformanceEvent at its edge, funnelled
- * into the app. Computer keys and on-screen keys make sound; MIDI keyboards make their own.
+ * into the app. Computer keys and on-screen keys make sound; MIDI keyboards make their own,
+ * unless the player turns the app's piano on for one without speakers (midi-sound.ts).
  */
 import type { PerformanceEvent } from '../midi/events.ts';
 import { MidiInput, createMidiControl, type MidiInputInfo, type MidiState } from '../midi/webmidi.ts';
 import type { App } from './app.ts';
 import { ComputerKeyboard, attachComputerKeyboard, keyboardStatusText } from './keys.ts';
+import { MidiSoundGate } from './midi-sound.ts';
 import { Piano } from './piano.ts';
 import { DEFAULT_PREFS, type Prefs } from './prefs.ts';
 import type { Sound } from './sound.ts';
@@ -26,9 +28,13 @@ export interface InputPrefs {
   readonly prefs: Prefs;
   setKeyboard(baseNote: number, velocityLevel: number): void;
   setMidi(connected: boolean, input: string): void;
+  setMidiSound(on: boolean): void;
 }
 
-const NO_PREFS: InputPrefs = { prefs: DEFAULT_PREFS, setKeyboard: () => {}, setMidi: () => {} };
+const NO_PREFS: InputPrefs = { prefs: DEFAULT_PREFS, setKeyboard: () => {}, setMidi: () => {}, setMidiSound: () => {} };
+
+/** The hint the first MIDI connection gives while the app's piano is off for it. */
+export const MIDI_SOUND_HINT = 'MIDI keyboard connected. It plays its own sound here; if it has no speakers, tick Sound next to the MIDI status.';
 
 export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, store: InputPrefs = NO_PREFS): LiveInputs {
   const send = (e: PerformanceEvent): void => app.input(e);
@@ -58,9 +64,21 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
   piano.setKeyLabels(keyboard.labelFor);
   attachComputerKeyboard(keyboard, window);
 
+  const gate = new MidiSoundGate(store.prefs.midi.sound, () => sound.voice);
+  const soundBox = midiSoundControl(app.bar.midiSlot, gate.enabled, (on) => {
+    gate.setEnabled(on);
+    store.setMidiSound(on);
+  });
+  // The hint is for a first connection ever: a returning player has seen it (or chosen).
+  let hintDue = !store.prefs.midi.connected && !store.prefs.midi.sound;
   let previous: MidiInputInfo[] = [];
   let seenConnected = false;
   const midi = new MidiInput(send, (s) => {
+    soundBox.hidden = s.kind !== 'connected' && s.kind !== 'no-devices';
+    if (s.kind === 'connected' && hintDue && !gate.enabled) {
+      hintDue = false;
+      app.messages.show('info', MIDI_SOUND_HINT);
+    }
     // Say which keyboard came or went: the state line alone is easy to miss mid-piece.
     const now = namesOf(s);
     if (seenConnected) {
@@ -89,6 +107,7 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
   app.onInput((e) => {
     if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
     if (e.source === 'keys' || e.source === 'screen') sound.voice?.play(e);
+    else if (e.source === 'midi') gate.handle(e);
   });
   // The marker shows the split the dance uses: the setting at once when it changes, then what
   // the worker reports, which moves with the hands while Follow the hands is on (dashed).
@@ -100,6 +119,26 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
   app.onSplit((note, tracked) => piano.setSplit(note, tracked));
 
   return { midi, keyboard, piano };
+}
+
+/**
+ * "☐ Sound" beside the MIDI status: the app's piano for a MIDI keyboard without speakers.
+ * Shown while MIDI is connected; `onChange` gets each change the player makes.
+ */
+function midiSoundControl(slot: HTMLElement, on: boolean, onChange: (on: boolean) => void): HTMLElement {
+  const label = document.createElement('label');
+  label.className = 'midi-sound';
+  label.title = 'Play the piano sound for the MIDI keyboard too (for a keyboard without speakers)';
+  const box = document.createElement('input');
+  box.type = 'checkbox';
+  box.id = 'midi-sound';
+  box.checked = on;
+  box.setAttribute('aria-label', 'Piano sound for the MIDI keyboard');
+  box.addEventListener('change', () => onChange(box.checked));
+  label.append(box, ' Sound');
+  label.hidden = true;
+  slot.append(label);
+  return label;
 }
 
 /**

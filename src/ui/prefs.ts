@@ -1,8 +1,8 @@
 /**
  * What the app remembers between visits (localStorage, one key): the dance settings the
  * user last chose, the computer keyboard's octave and loudness, and whether a MIDI keyboard
- * was connected and which input was picked. A daily player should not set the puppet up
- * again at every reload.
+ * was connected, which input was picked and whether the app's piano sounds for it. A daily
+ * player should not set the puppet up again at every reload.
  *
  * What a share link brings is applied for that visit and not stored (a student opening the
  * teacher's link keeps their own puppet for the next visit), until the user changes a setting
@@ -19,14 +19,17 @@ export const PREFS_KEY = 'ayatsuri.prefs.v1';
 export interface Prefs {
   readonly settings: DanceSettings;
   readonly keyboard: { readonly baseNote: number; readonly velocityLevel: number };
-  /** A MIDI keyboard was connected on the last visit, and the input picked then ('all' or an id). */
-  readonly midi: { readonly connected: boolean; readonly input: string };
+  /**
+   * A MIDI keyboard was connected on the last visit, the input picked then ('all' or an id),
+   * and whether the app's piano sounds for it (midi-sound.ts).
+   */
+  readonly midi: { readonly connected: boolean; readonly input: string; readonly sound: boolean };
 }
 
 export const DEFAULT_PREFS: Prefs = {
   settings: DEFAULT_SETTINGS,
   keyboard: { baseNote: DEFAULT_BASE_NOTE, velocityLevel: DEFAULT_VELOCITY_LEVEL },
-  midi: { connected: false, input: 'all' },
+  midi: { connected: false, input: 'all', sound: false },
 };
 
 /** The prefs stored in `text` (null: none), every field checked; defaults for what is missing or wrong. */
@@ -43,7 +46,7 @@ export function parsePrefs(text: string | null): Prefs {
   };
   const m = recordOf(o.midi);
   const input = typeof m.input === 'string' && m.input.length > 0 && m.input.length <= 256 ? m.input : 'all';
-  return { settings, keyboard, midi: { connected: m.connected === true, input } };
+  return { settings, keyboard, midi: { connected: m.connected === true, input, sound: m.sound === true } };
 }
 
 /** A nested object's fields, or none. */
@@ -81,7 +84,11 @@ export class PrefsStore {
   }
 
   setMidi(connected: boolean, input: string): void {
-    this.write({ ...this.current, midi: { connected, input } });
+    this.write({ ...this.current, midi: { ...this.current.midi, connected, input } });
+  }
+
+  setMidiSound(sound: boolean): void {
+    this.write({ ...this.current, midi: { ...this.current.midi, sound } });
   }
 
   private write(next: Prefs): void {

@@ -344,6 +344,54 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('a MIDI keyboard without speakers gets the piano sound when the player ticks Sound, and keeps it after a reload', async () => {
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
+    await context.grantPermissions(['midi'], { origin: new URL(h.url).origin });
+    await ready(page); // its click on the play button is the gesture that lets sound start
+    // Sounds are counted where they begin, at the Web Audio API (samples and synth alike).
+    const countStarts = () =>
+      page.evaluate(() => {
+        const w = window as unknown as { __starts?: number };
+        if (w.__starts !== undefined) return;
+        w.__starts = 0;
+        // A buffer source has a start of its own (with an offset); oscillators inherit theirs.
+        for (const proto of [AudioBufferSourceNode.prototype, AudioScheduledSourceNode.prototype]) {
+          const start = proto.start;
+          proto.start = function (this: AudioScheduledSourceNode, ...a: unknown[]): void {
+            w.__starts = (w.__starts ?? 0) + 1;
+            Reflect.apply(start, this, a);
+          };
+        }
+      });
+    const starts = () => page.evaluate(() => (window as unknown as { __starts: number }).__starts);
+    await countStarts();
+    await connect(page, KBD.name);
+    const box = page.locator('#midi-sound');
+    expect(await box.isVisible(), 'Sound shows beside the MIDI status once connected').toBe(true);
+    expect(await box.isChecked(), 'off by default: a digital piano makes its own sound').toBe(false);
+    const msgs = await page.evaluate(() => window.__ayatsuri.messages());
+    expect(msgs.some((m) => m.includes('tick Sound')), 'the first connection says how to get sound').toBe(true);
+
+    const strike = async (note: number) => {
+      await page.evaluate((n) => window.__fakeMidi.send('kbd-1', [0x90, n, 100]), note);
+      await page.waitForFunction((n) => document.querySelector(`[data-note="${n}"]`)?.hasAttribute('data-on') === true, note, { timeout: 5_000 });
+      await page.waitForTimeout(300);
+      await page.evaluate((n) => window.__fakeMidi.send('kbd-1', [0x80, n, 64]), note);
+    };
+    await strike(60);
+    expect(await starts(), 'with Sound off a MIDI note makes no sound of ours').toBe(0);
+    await box.click();
+    await strike(64);
+    expect(await starts(), 'with Sound on it does').toBeGreaterThan(0);
+
+    await page.reload();
+    await waitFor(page, () => document.querySelector('.ay-midi')?.getAttribute('data-state') === 'connected', 30_000, 'MIDI connected again');
+    expect(await page.locator('#midi-sound').isChecked(), 'the choice is remembered').toBe(true);
+    expect(await page.evaluate(() => window.__ayatsuri.messages().some((m) => m.includes('tick Sound'))), 'and the hint is not repeated').toBe(false);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('with Follow the hands on, the split marker moves with a left hand played above middle C', async () => {
     const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
     await ready(page);
