@@ -57,6 +57,8 @@ export interface Playback {
   playDemo(replace?: boolean): Promise<boolean>;
   /** Called after every piece loaded. */
   onLoad(fn: (p: LoadedPiece) => void): void;
+  /** What a failed open says of the piece loaded now, at the end of its message ('' when none). */
+  keptNote(): string;
 }
 
 export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, options: PlaybackOptions = {}): Playback {
@@ -167,7 +169,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   }
   if (options.demo ?? true) void playDemo();
 
-  return { player, ui, current: () => current, openBytes, openFile, playDemo, onLoad: (fn) => loadListeners.push(fn) };
+  return { player, ui, current: () => current, openBytes, openFile, playDemo, onLoad: (fn) => loadListeners.push(fn), keptNote: kept };
 }
 
 /** A file named or typed as a Standard MIDI File (or karaoke, RMID). */

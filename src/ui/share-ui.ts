@@ -172,7 +172,8 @@ export class ShareUI {
     if (call !== this.applying) return true; // a newer link came while this one was read
     // A link opened in the same tab over the user's own piece keeps that piece when its own fails.
     const before = playback.current();
-    const demoSays = before !== null && before.kind !== 'demo' ? ' The current piece plays on.' : ' The built-in demo plays instead.';
+    // (A paused piece is kept, not "plays on": the words playback uses for a failed file.)
+    const demoSays = before !== null && before.kind !== 'demo' ? playback.keptNote() : ' The built-in demo plays instead.';
     try {
       for (const m of r.messages) app.messages.show('warn', m);
       const s = r.state;

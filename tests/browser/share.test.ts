@@ -288,12 +288,24 @@ describe('share links (issue 5)', () => {
     await context.close();
   });
 
-  it('a hosted piece that is not there is explained, and the demo dances', async () => {
+  it('a hosted piece that is not there is explained: the demo dances, or the user’s paused piece is kept', async () => {
     const { page, context, errors } = await openServed(`#v=1&u=https://${HOST}/missing.mid`, async (route) => {
       await route.fulfill({ status: 404, headers: { 'access-control-allow-origin': '*' }, body: 'not found' });
     });
     const messages = await opensSafely(page, errors);
     expect(messages.some((m) => m.includes(HOST) && /not there/.test(m))).toBe(true);
+    // The same link opened over the user's own piece, paused: that piece is kept, and the
+    // message says so in the words a failed file uses (it does not "play on").
+    await dropFile(page, scale(), 'my-piece.mid');
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'my-piece.mid' && window.__ayatsuri.playing(), 30_000, 'the dropped file playing');
+    await page.locator('.tp-play').click();
+    await waitFor(page, () => !window.__ayatsuri.playing(), 5_000, 'paused');
+    await page.evaluate((hash) => (location.hash = hash), `#v=1&t=1&u=https://${HOST}/missing.mid`);
+    await page.waitForFunction((n) => window.__ayatsuri.messages().filter((m) => m.includes('not there')).length > n, 1, { timeout: 30_000 });
+    const last = (await page.evaluate(() => window.__ayatsuri.messages())).filter((m) => m.includes('not there')).pop() ?? '';
+    expect(last).toMatch(/The current piece is kept\.$/);
+    expect(await page.evaluate(() => window.__ayatsuri.piece()?.name)).toBe('my-piece.mid');
+    expect(await page.evaluate(() => window.__ayatsuri.playing()), 'and stays paused').toBe(false);
     await context.close();
   });
 });
