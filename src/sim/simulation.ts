@@ -63,6 +63,8 @@ export class Simulation {
   private readonly sustained = new Uint8Array(128);
   /** Time stamp of the newest event applied (-1 before any). */
   lastEventTime = -1;
+  /** The piece's tempo map for the beat (§4.5), kept so a new puppet's mapper gets it too. */
+  private beatGrid: { readonly tempos: readonly { time: number; bpm: number }[] | null; readonly offset: number } = { tempos: null, offset: 0 };
   /** Steps skipped because a call asked to catch up more than MAX_CATCH_UP_S. */
   skippedTime = 0;
   steps = 0;
@@ -90,8 +92,16 @@ export class Simulation {
     return this.settings.build;
   }
 
+  /** File playback: the tempo map the head string's beat follows (§4.5); null: estimate it live. */
+  setBeatGrid(tempos: readonly { time: number; bpm: number }[] | null, offset: number): void {
+    this.beatGrid = { tempos, offset };
+    this.mapper.setBeatGrid(tempos, offset);
+  }
+
   /** Queue an event; it takes effect when the simulation reaches its time (at once if that has passed). */
   push(ev: PerformanceEvent): void {
+    // A time that is not a number would wait in the queue for ever, and every event behind it.
+    if (!Number.isFinite(ev.time)) return;
     // Already due (live input always is): apply now; anything still queued is later than it.
     if (ev.time <= this.time) {
       this.apply(ev);
@@ -197,6 +207,9 @@ export class Simulation {
     this.spec = buildPuppet(this.settings.build);
     this.solver = new Solver(this.spec, solverParamsOf(this.settings));
     this.mapper = this.makeMapper();
+    // The piece plays on: its beat must not fall back to a live estimate (Player sends the
+    // grid only when the tempo or the offset changes).
+    this.mapper.setBeatGrid(this.beatGrid.tempos, this.beatGrid.offset);
     this.mapper.update(this.time);
   }
 

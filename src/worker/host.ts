@@ -10,7 +10,7 @@ import { Simulation } from '../sim/simulation.ts';
 import { DEFAULT_SETTINGS, sanitizeSettings } from '../sim/settings.ts';
 import type { DanceSettings } from '../sim/settings.ts';
 import type { FromWorker, ToWorker, WorkerStats } from './protocol.ts';
-import { isToWorker } from './protocol.ts';
+import { readToWorker } from './protocol.ts';
 
 export interface HostEnv {
   /** Seconds on the page's clock. */
@@ -57,9 +57,12 @@ export class WorkerHost {
   }
 
   handleMessage(data: unknown): void {
-    if (!isToWorker(data)) return; // unknown messages are ignored (STYLE.md)
+    // Unknown messages, and known ones whose payload is malformed, are ignored (STYLE.md):
+    // a bad message must not throw inside dispatch, where it would reset the puppet.
+    const msg = readToWorker(data);
+    if (msg === null) return;
     try {
-      this.dispatch(data);
+      this.dispatch(msg);
     } catch (err) {
       this.recover('exception', err);
     }
@@ -98,7 +101,7 @@ export class WorkerHost {
         this.sim?.nudge(msg.body, msg.point, msg.impulse);
         return;
       case 'beatGrid':
-        this.sim?.mapper.setBeatGrid(msg.tempos, msg.offset);
+        this.sim?.setBeatGrid(msg.tempos, msg.offset);
         return;
       case 'flush':
         this.sim?.flush(msg.time);

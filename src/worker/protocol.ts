@@ -55,6 +55,7 @@ export const MESSAGE_TYPES_TO_WORKER: readonly ToWorker['type'][] = [
   'init', 'events', 'settings', 'build', 'nudge', 'beatGrid', 'flush', 'returnPose', 'injectFault',
 ];
 
+/** Whether `v` names a message type the worker knows (its payload is checked by readToWorker). */
 export function isToWorker(v: unknown): v is ToWorker {
   return (
     typeof v === 'object' &&
@@ -62,4 +63,93 @@ export function isToWorker(v: unknown): v is ToWorker {
     typeof (v as { type?: unknown }).type === 'string' &&
     (MESSAGE_TYPES_TO_WORKER as readonly string[]).includes((v as { type: string }).type)
   );
+}
+
+const finite = (x: unknown): x is number => typeof x === 'number' && Number.isFinite(x);
+const vec3 = (x: unknown): x is readonly [number, number, number] => Array.isArray(x) && x.length === 3 && x.every(finite);
+const SOURCES: readonly string[] = ['midi', 'keys', 'screen', 'file'];
+
+/**
+ * One event as the worker may apply it, or null. A time that is not finite would stop the
+ * queue for good (NaN compares false with every step), a velocity of Infinity would poison the
+ * chord weights: such events are dropped, and velocities are held to 0–1 / 0–127.
+ */
+export function readEvent(x: unknown): PerformanceEvent | null {
+  if (typeof x !== 'object' || x === null) return null;
+  const e = x as Record<string, unknown>;
+  const time = e.time;
+  const source = e.source;
+  if (!finite(time) || typeof source !== 'string' || !SOURCES.includes(source)) return null;
+  const src = source as PerformanceEvent['source'];
+  const channel = Number.isInteger(e.channel) && (e.channel as number) >= 0 && (e.channel as number) < 16 ? (e.channel as number) : 0;
+  switch (e.kind) {
+    case 'noteOn':
+    case 'noteOff': {
+      const note = e.note;
+      if (!Number.isInteger(note) || (note as number) < 0 || (note as number) > 127) return null;
+      const lo = e.kind === 'noteOn' ? 1 : 0;
+      const given = finite(e.rawVelocity) ? e.rawVelocity : finite(e.velocity) ? e.velocity * 127 : 64;
+      const raw = Math.min(127, Math.max(lo, Math.round(given)));
+      const velocity = finite(e.velocity) ? Math.min(1, Math.max(lo / 127, e.velocity)) : raw / 127;
+      if (e.kind === 'noteOn') {
+        const hand = e.hand === 'L' || e.hand === 'R' ? e.hand : undefined;
+        return hand === undefined
+          ? { kind: 'noteOn', time, note: note as number, rawVelocity: raw, velocity, channel, source: src }
+          : { kind: 'noteOn', time, note: note as number, rawVelocity: raw, velocity, channel, source: src, hand };
+      }
+      return { kind: 'noteOff', time, note: note as number, rawVelocity: raw, velocity, hasReleaseVelocity: e.hasReleaseVelocity === true, channel, source: src };
+    }
+    case 'pedal':
+      return typeof e.down === 'boolean' ? { kind: 'pedal', time, down: e.down, channel, source: src } : null;
+    case 'allNotesOff':
+      return { kind: 'allNotesOff', time, source: src };
+    default:
+      return null;
+  }
+}
+
+/**
+ * A message as the worker may act on it, or null for one to ignore (STYLE.md: unknown
+ * messages are ignored): the type known and its payload of the right shape, every number
+ * finite. Events are read one by one (readEvent); the bad ones are dropped, the rest kept.
+ */
+export function readToWorker(v: unknown): ToWorker | null {
+  if (!isToWorker(v)) return null;
+  const m = v as unknown as Record<string, unknown>;
+  switch (v.type) {
+    case 'init':
+      return finite(m.pageTimeOrigin) && finite(m.seed) ? v : null;
+    case 'events': {
+      if (!Array.isArray(m.events)) return null;
+      const events: PerformanceEvent[] = [];
+      for (const x of m.events as unknown[]) {
+        const e = readEvent(x);
+        if (e !== null) events.push(e);
+      }
+      return { type: 'events', events };
+    }
+    case 'settings':
+      return typeof m.settings === 'object' && m.settings !== null ? v : null;
+    case 'build':
+      return typeof m.build === 'string' ? v : null;
+    case 'nudge':
+      return Number.isInteger(m.body) && vec3(m.point) && vec3(m.impulse) ? v : null;
+    case 'beatGrid': {
+      if (!finite(m.offset)) return null;
+      if (m.tempos === null) return v;
+      if (!Array.isArray(m.tempos)) return null;
+      const ok = (m.tempos as unknown[]).every((t) => typeof t === 'object' && t !== null && finite((t as TempoPoint).time) && finite((t as TempoPoint).bpm) && (t as TempoPoint).bpm > 0);
+      return ok ? v : null;
+    }
+    case 'flush':
+      return finite(m.time) ? v : null;
+    case 'returnPose':
+      return m.buffer instanceof ArrayBuffer ? v : null;
+    case 'injectFault':
+      return m.kind === 'exception' || m.kind === 'nonFinite' ? v : null;
+    default: {
+      const _exhaustive: never = v;
+      return _exhaustive;
+    }
+  }
 }

@@ -20,7 +20,7 @@ const host = new WorkerHost({
 
 scope.addEventListener('message', (e) => {
   const d = e.data as { type?: unknown; pageTimeOrigin?: unknown };
-  if (d !== null && typeof d === 'object' && d.type === 'init' && typeof d.pageTimeOrigin === 'number') {
+  if (d !== null && typeof d === 'object' && d.type === 'init' && typeof d.pageTimeOrigin === 'number' && Number.isFinite(d.pageTimeOrigin)) {
     pageTimeOrigin = d.pageTimeOrigin;
   }
   host.handleMessage(e.data);

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { noteOn } from '../../../src/midi/events.ts';
+import { noteOff, noteOn } from '../../../src/midi/events.ts';
 import { PH_BODY_COUNT, PH_EVENT_TIME, POSE_LENGTH } from '../../../src/physics/layout.ts';
 import { DEFAULT_SETTINGS } from '../../../src/sim/settings.ts';
 import { POSE_POOL_SIZE, WorkerHost } from '../../../src/worker/host.ts';
@@ -101,6 +101,69 @@ describe('WorkerHost (the worker behind its typed protocol)', () => {
     w.host.handleMessage(null);
     w.host.handleMessage('init');
     expect(w.posted.length).toBe(n);
+  });
+
+  it('ignores a known message with a malformed payload: no fault, no new puppet, the dance goes on', () => {
+    const w = fakeWorld();
+    w.host.handleMessage(init);
+    w.advance(0.01);
+    const sim = w.host.simulation;
+    const ready = w.of('ready').length;
+    for (const bad of [
+      { type: 'events', events: null },
+      { type: 'events', events: 'C4' },
+      { type: 'returnPose', buffer: null },
+      { type: 'nudge' },
+      { type: 'nudge', body: 1, point: [0, NaN, 0], impulse: [0, 1, 0] },
+      { type: 'beatGrid', tempos: null, offset: NaN },
+      { type: 'beatGrid', tempos: [{ time: 0, bpm: 0 }], offset: 0 },
+      { type: 'flush', time: NaN },
+      { type: 'settings', settings: null },
+      { type: 'init', pageTimeOrigin: NaN, settings: DEFAULT_SETTINGS, seed: 1 },
+    ]) w.host.handleMessage(bad);
+    w.advance(0.01);
+    expect(w.of('fault')).toEqual([]);
+    expect(w.of('ready').length, 'no rebuild').toBe(ready);
+    expect(w.host.simulation, 'the same puppet').toBe(sim);
+  });
+
+  it('drops an event whose time is not a number, so the notes after it still play (it held the queue for good)', () => {
+    const w = fakeWorld();
+    w.host.handleMessage(init);
+    const sim = w.host.simulation!;
+    w.host.handleMessage({
+      type: 'events',
+      events: [noteOn(10.1, 80, 100, 'file'), { kind: 'pedal', time: NaN, down: true, channel: 0, source: 'file' }, noteOff(10.3, 80, 'file'), noteOn(10.5, 84, 100, 'file'), null, { kind: 'noteOn', time: 10.6, note: 300, velocity: 1, rawVelocity: 127, channel: 0, source: 'file' }],
+    });
+    for (let i = 0; i < 200; i++) {
+      w.advance(0.004);
+      for (const p of w.of('pose')) w.host.handleMessage({ type: 'returnPose', buffer: p.buffer });
+      w.posted.length = 0;
+    }
+    expect(sim.queue.length, 'nothing left waiting').toBe(0);
+    expect(sim.lastEventTime, 'the last good note was applied').toBeCloseTo(10.5, 9);
+  });
+
+  it('holds a velocity of Infinity to the loudest, so the chord after it still turns the puppet as played (§4.6)', () => {
+    const facingAfter = (loud: number): number => {
+      const w = fakeWorld();
+      w.host.handleMessage(init);
+      const sim = w.host.simulation!;
+      // One loud C4, then a G major chord held: the harmony turns the puppet.
+      const evs: unknown[] = [{ kind: 'noteOn', time: 10.05, note: 60, velocity: loud, rawVelocity: loud, channel: 0, source: 'midi' }, noteOff(10.2, 60, 'midi')];
+      for (const n of [55, 59, 62, 67]) evs.push(noteOn(10.4, n, 90, 'midi'));
+      w.host.handleMessage({ type: 'events', events: evs });
+      for (let i = 0; i < 500; i++) {
+        w.advance(0.004);
+        for (const p of w.of('pose')) w.host.handleMessage({ type: 'returnPose', buffer: p.buffer });
+        w.posted.length = 0;
+      }
+      expect(sim.isFinite()).toBe(true);
+      return sim.mapper.facing;
+    };
+    const loudest = facingAfter(127);
+    expect(Math.abs(loudest), 'the chord turned the puppet').toBeGreaterThan(0.1);
+    expect(facingAfter(Infinity)).toBe(loudest);
   });
 
   it('rebuilds with 14 bodies on a build switch', () => {
