@@ -63,7 +63,7 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
     {
       onEvent: (ev) => sim.push(ev),
       onRetract: (t) => sim.flush(t),
-      onBeatGrid: (g) => sim.mapper.setBeatGrid(g?.tempos ?? null, g?.offset ?? 0),
+      onBeatGrid: (g) => sim.setBeatGrid(g?.tempos ?? null, g?.offset ?? 0),
     },
     {
       now: () => clock,

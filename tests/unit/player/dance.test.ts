@@ -30,7 +30,7 @@ describe('the puppet dancing to file playback', () => {
           sim.push(e);
         },
         onRetract: (t) => sim.flush(t),
-        onBeatGrid: (g) => sim.mapper.setBeatGrid(g === null ? null : g.tempos, g?.offset ?? 0),
+        onBeatGrid: (g) => sim.setBeatGrid(g === null ? null : g.tempos, g?.offset ?? 0),
       },
       {
         now: () => now,

@@ -211,6 +211,16 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(pose[PH_SPLIT], 'above the setting: the left hand played E4–A4').toBeGreaterThan(DEFAULT_SETTINGS.split + 3);
   });
 
+  it('keeps a piece\'s tempo through a build switch: the head string sways on the file\'s beat, not a live guess (§4.5)', () => {
+    const sim = new Simulation({ startTime: 0 });
+    sim.setBeatGrid([{ time: 0, bpm: 90 }], 0);
+    advanceInSteps(sim, 1);
+    expect(sim.mapper.beatPeriod).toBeCloseTo(60 / 90, 9);
+    sim.setSettings({ build: 'male' });
+    advanceInSteps(sim, 1.5);
+    expect(sim.mapper.beatPeriod, 'the new puppet dances to the same 90 bpm').toBeCloseTo(60 / 90, 9);
+  });
+
   it('switches build to 14 bodies and back, keeping time', () => {
     const sim = new Simulation();
     sim.advanceTo(1);
