@@ -805,14 +805,6 @@ export class Mapper {
     const clock = this.clock();
     const b = clock.beatAt(t);
     const k = Math.floor(b + 0.5);
-    if (k !== this.swayBeat) {
-      this.swayBeat = k;
-      const g = this.s.geometry;
-      this.swayAmp = g.swayMinFraction + (1 - g.swayMinFraction) * this.rng.next();
-    }
-    const u = b - k; // in [−0.5, 0.5): 0 on the beat
-    const shape = 1 - 4 * u * u;
-    const sign = (k & 1) === 0 ? 1 : -1;
     // Sway only while music plays: fade in over a beat at a phrase's start, out after
     // quietTime of silence.
     const period = clock.periodAt(t);
@@ -824,6 +816,18 @@ export class Mapper {
       const f = (6 - quiet) * 0.5;
       if (f < act) act = f;
     }
+    if (k !== this.swayBeat) {
+      this.swayBeat = k;
+      // Drawn only for a swing that is seen: the beat goes on counting in silence, and a draw
+      // per silent beat made the same phrase sway otherwise after a longer pause.
+      if (act > 0) {
+        const g = this.s.geometry;
+        this.swayAmp = g.swayMinFraction + (1 - g.swayMinFraction) * this.rng.next();
+      }
+    }
+    const u = b - k; // in [−0.5, 0.5): 0 on the beat
+    const shape = 1 - 4 * u * u;
+    const sign = (k & 1) === 0 ? 1 : -1;
     let sw = this.s.sway;
     sw = sw < 0 ? 0 : sw > 1 ? 1 : sw;
     const x = sign * shape * this.swayAmp * act * sw * this.s.geometry.swayMax * this.scale;

@@ -196,6 +196,25 @@ describe('§4.5 the head sways in time with the rhythm', () => {
     expect(hi - lo).toBeGreaterThan(0.2 * hi);
   });
 
+  it('sways a phrase the same after a short or a long silence: no swing is drawn while none is seen', () => {
+    // The same 16 beats at 100 bpm, begun 6 or 100 beats into the piece (both on an even beat, so the first swing goes the same way).
+    const phrase = (start: number): number[] => {
+      const m = quietMapper({ sway: 1 }, 7);
+      m.setBeatGrid([{ time: 0, bpm: 100 }], 1);
+      const out: number[] = [];
+      const at = new Set<number>();
+      for (let b = 2; b < 16; b++) at.add(Math.round((start + b * 0.6) * 480));
+      drive(m, onBeats(100, 16, start), 0, start + 16 * 0.6, (t) => {
+        if (at.has(Math.round(t * 480))) out.push(localOffset(m, S_HEAD)[0]);
+      });
+      return out;
+    };
+    const soon = phrase(1 + 6 * 0.6);
+    const late = phrase(1 + 100 * 0.6);
+    expect(soon.length).toBe(14);
+    for (let k = 0; k < soon.length; k++) expect(late[k], `swing ${k}`).toBeCloseTo(soon[k], 6);
+  });
+
   it('draws the swings from the seed: the same seed repeats them, another changes them', () => {
     expect(headAtBeats(1, 9)).toEqual(headAtBeats(1, 9));
     expect(headAtBeats(1, 10)).not.toEqual(headAtBeats(1, 9));
