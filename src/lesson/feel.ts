@@ -108,6 +108,15 @@ export function feel(prev: FeelState, note: NoteTiming | null, now: number, para
   return { lag, stumble, impulse: stumble * params.maxImpulse, reason, state: { lateness, at: now, lastStumble } };
 }
 
+/**
+ * The lag alone as time passes with no new note: what feel(prev, null, now).lag gives, without
+ * the result objects (the lesson view asks for it every frame).
+ */
+export function lagAt(prev: FeelState, now: number, params: FeelParams = DEFAULT_FEEL_PARAMS): number {
+  const lateness = decayed(prev, now, params.lagHold, params.lagHalfLife);
+  return Math.min(params.maxLag, Math.max(0, lateness * params.lagPerLate));
+}
+
 export interface FeltNote {
   /** Performance seconds of the note. */
   readonly time: number;

@@ -12,7 +12,7 @@ import { noteOff, noteOn, type PerformanceEvent } from '../midi/events.ts';
 import { PH_FACING } from '../physics/layout.ts';
 import { buildPuppet } from '../physics/puppet.ts';
 import { align, NOTE_MATCHED, NOTE_WRONG, type Alignment } from '../lesson/align.ts';
-import { feel, INITIAL_FEEL, type FeelState } from '../lesson/feel.ts';
+import { feel, INITIAL_FEEL, lagAt, type FeelState } from '../lesson/feel.ts';
 import { WaitFollower, type FollowMode } from '../lesson/follow.ts';
 import { pieceBeatSeconds, pieceNotes, takeNotes } from '../lesson/notes.ts';
 import { makeReport, noteName, reportText, type LessonReport } from '../lesson/report.ts';
@@ -497,8 +497,8 @@ export class LessonView {
         this.cursor++;
       }
     }
-    // The lag relaxes with time since the last note: feel() of the state the last note left (not re-stored, so the hold is measured from that note).
-    if (this.running && this.app.lag > 0) this.app.setStudentLag(feel(this.feelState, null, now).lag);
+    // The lag relaxes with time since the last note: the lag of the state the last note left (not re-stored, so the hold is measured from that note).
+    if (this.running && this.app.lag > 0) this.app.setStudentLag(lagAt(this.feelState, now));
     this.showStatus(now, pos, piece);
   }
 

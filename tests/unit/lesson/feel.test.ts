@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { align } from '../../../src/lesson/align.ts';
-import { DEFAULT_FEEL_PARAMS, feel, feelTake, INITIAL_FEEL, type FeelState } from '../../../src/lesson/feel.ts';
+import { DEFAULT_FEEL_PARAMS, feel, feelTake, INITIAL_FEEL, lagAt, type FeelState } from '../../../src/lesson/feel.ts';
 import { seededPiece } from './helpers.ts';
 
 const match = (error: number) => ({ kind: 'match' as const, error });
@@ -45,6 +45,8 @@ describe('feel: the student’s puppet lags when the student is late (issue 5 it
     const later = feel(r.state, null, r.state.at + 6);
     expect(later.lag).toBeLessThan(r.lag / 3);
     expect(later.stumble).toBe(0);
+    // The lesson view reads the relaxing lag each frame through lagAt: the same figures.
+    for (const d of [0, 0.5, 0.75 + 2, 6, 60]) expect(lagAt(r.state, r.state.at + d), `after ${d} s`).toBe(feel(r.state, null, r.state.at + d).lag);
   });
 });
 
