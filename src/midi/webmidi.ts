@@ -20,6 +20,7 @@ import {
   type MidiDeviceState,
 } from './decode.ts';
 import type { PerformanceEvent } from './events.ts';
+import { DeviceHold, InputMerge, type EmitEvent } from './merge.ts';
 
 export interface MidiInputInfo {
   readonly id: string;
@@ -77,6 +78,8 @@ interface Device {
   name: string;
   readonly decoder: MidiDeviceState;
   readonly handler: MessageHandler;
+  /** Where its decoder's events go: the merge of every device (merge.ts). */
+  readonly emit: EmitEvent;
 }
 
 export interface MidiInputOptions {
@@ -162,7 +165,8 @@ export class MidiInput {
   private skipped = 0;
   /** Counters of devices that have gone, so totals never go backwards. */
   private retired = { received: 0, dropped: 0, ignored: 0, stray: 0 };
-  private readonly emit: (e: PerformanceEvent) => void;
+  /** Every device's events, merged so one keyboard's release does not end a key another holds. */
+  private readonly merge: InputMerge;
   private readonly onAccessChange = (e: { readonly timeStamp?: number }): void => {
     this.reconcile(saneStampMs(e?.timeStamp, this.now()));
   };
@@ -172,7 +176,7 @@ export class MidiInput {
     private readonly onState: (s: MidiState) => void,
     options: MidiInputOptions = {},
   ) {
-    this.emit = onEvent;
+    this.merge = new InputMerge(onEvent);
     this.now = options.now ?? (() => performance.now());
     this.maxStarts = options.maxStartsPerSecond ?? DEFAULT_MAX_STARTS_PER_SECOND;
     // A browser without Web MIDI (Safari) says so from the start, rather than offer a Connect
@@ -273,7 +277,7 @@ export class MidiInput {
     // Notes held on an input that stops being listened to would never get their
     // note-off: end them now.
     for (const d of this.devices.values()) {
-      if (this.listensTo(d.id) && !(inputId === 'all' || inputId === d.id)) releaseDevice(d.decoder, t, this.emit);
+      if (this.listensTo(d.id) && !(inputId === 'all' || inputId === d.id)) releaseDevice(d.decoder, t, d.emit);
     }
     this.selected = inputId;
     this.publishDevices();
@@ -329,7 +333,7 @@ export class MidiInput {
     } else if (this.lostSelection !== null && this.devices.has(this.lostSelection)) {
       const back = this.lostSelection;
       this.lostSelection = null;
-      for (const d of this.devices.values()) if (d.id !== back) releaseDevice(d.decoder, timeMs, this.emit);
+      for (const d of this.devices.values()) if (d.id !== back) releaseDevice(d.decoder, timeMs, d.emit);
       this.selected = back;
     }
     this.publishDevices();
@@ -338,21 +342,22 @@ export class MidiInput {
   private addDevice(port: MidiInputPortLike, rawName: string): void {
     const decoder = createDeviceState(this.maxStarts);
     const id = port.id;
+    const emit = this.merge.from(new DeviceHold());
     const handler: MessageHandler = (e) => {
       this.messages++;
       if (!this.listensTo(id)) {
         this.skipped++;
         return;
       }
-      decodeMidiBytes(e?.data, saneStampMs(e?.timeStamp, this.now()), decoder, this.emit);
+      decodeMidiBytes(e?.data, saneStampMs(e?.timeStamp, this.now()), decoder, emit);
     };
-    const d: Device = { id, port, rawName, name: rawName, decoder, handler };
+    const d: Device = { id, port, rawName, name: rawName, decoder, handler, emit };
     this.devices.set(id, d);
     port.onmidimessage = handler;
   }
 
   private removeDevice(d: Device, timeMs: number): void {
-    releaseDevice(d.decoder, timeMs, this.emit);
+    releaseDevice(d.decoder, timeMs, d.emit);
     if (d.port.onmidimessage === d.handler) d.port.onmidimessage = null;
     this.retired.received += d.decoder.received;
     this.retired.dropped += d.decoder.dropped;

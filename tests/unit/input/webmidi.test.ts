@@ -258,6 +258,64 @@ describe('MidiInput: selecting an input', () => {
   });
 });
 
+describe('MidiInput: two keyboards played at once', () => {
+  async function two(): Promise<ReturnType<typeof rig> & { a: FakePort; b: FakePort }> {
+    const r = rig();
+    const a = new FakePort('a', 'Piano');
+    const b = new FakePort('b', 'Teacher Piano');
+    r.access.inputs.set('a', a);
+    r.access.inputs.set('b', b);
+    await r.midi.connect();
+    return { ...r, a, b };
+  }
+  const said = (events: PerformanceEvent[]) =>
+    events.map((e) => (e.kind === 'noteOn' || e.kind === 'noteOff' ? `${e.kind} ${e.note}` : e.kind === 'pedal' ? `pedal ${e.down ? 'down' : 'up'}` : e.kind));
+
+  it('keeps a key both hold sounding until the second lets go', async () => {
+    const r = await two();
+    r.a.send([0x90, 65, 100], 1001);
+    r.b.send([0x90, 65, 90], 1002);
+    r.a.send([0x80, 65, 64], 1100);
+    expect(said(r.events), 'the first release ends nothing: F4 is still held').toEqual(['noteOn 65', 'noteOn 65']);
+    r.b.send([0x80, 65, 64], 1200);
+    expect(said(r.events).at(-1)).toBe('noteOff 65');
+  });
+
+  it('unplugging one ends only the keys no other keyboard holds', async () => {
+    const r = await two();
+    r.a.send([0x90, 65, 100], 1001);
+    r.a.send([0x90, 60, 100], 1002);
+    r.b.send([0x90, 65, 90], 1003);
+    r.b.send([0x90, 69, 90], 1004);
+    r.events.length = 0;
+    r.access.unplug(r.a, 2000);
+    expect(said(r.events)).toEqual(['noteOff 60']);
+  });
+
+  it('a panic on one keyboard ends its own notes, not the chord the other holds', async () => {
+    const r = await two();
+    r.b.send([0x90, 55, 90], 1001);
+    r.b.send([0x90, 59, 90], 1002);
+    r.a.send([0x90, 72, 100], 1003);
+    r.events.length = 0;
+    r.a.send([0xb0, 123, 0], 1100);
+    expect(said(r.events)).toEqual(['noteOff 72']);
+    // Alone, a panic is still one all-notes-off (it also lets the dance go of everything).
+    r.b.send([0xb0, 123, 0], 1200);
+    expect(said(r.events).at(-1)).toBe('allNotesOff');
+  });
+
+  it('lifts the pedal when the last keyboard holding it lifts it', async () => {
+    const r = await two();
+    r.a.send([0xb0, 64, 127], 1001);
+    r.b.send([0xb0, 64, 127], 1002);
+    r.a.send([0xb0, 64, 0], 1100);
+    expect(said(r.events)).toEqual(['pedal down', 'pedal down']);
+    r.b.send([0xb0, 64, 0], 1200);
+    expect(said(r.events).at(-1)).toBe('pedal up');
+  });
+});
+
 describe('MidiInput: counters and disposal', () => {
   it('counts messages and the notes the flood guard dropped', async () => {
     const access = new FakeAccess();
