@@ -199,7 +199,8 @@ export class Player {
    * The retraction already silences the voice and releases every string (the simulation's
    * flush); the piece's own releases, stamped at the cut's heard time, a few ms after the
    * live note, are not sent: a note-off for a pitch the piece held would end the live key
-   * struck on it, in the dance and in the shared voice.
+   * struck on it, in the dance and in the shared voice. They still reach the piano's lights
+   * (onHeard), which keep the piece's notes apart from the live ones.
    */
   giveWay(): void {
     const t = this.transport;
@@ -297,7 +298,12 @@ export class Player {
   }
 
   private deliver(ev: ScheduledEvent): void {
-    if (this.givingWay) return; // giveWay: the cut's releases (see there)
+    if (this.givingWay) {
+      // giveWay: the cut's releases go to neither the dance nor the voice (see there), but the
+      // piano hears them, or the notes heard before the cut would stay lit for good.
+      this.heard.push(ev.event);
+      return;
+    }
     const a = this.audio;
     if (a !== null && a.ctx.state === 'running') this.sound(a, ev);
     this.hooks.onEvent?.(ev.event);

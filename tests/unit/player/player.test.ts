@@ -230,6 +230,33 @@ describe('Player.giveWay: a piece gives way to live playing (issue 4 item 8)', (
     return sim.mapper.debugCounts().sounding;
   }
 
+  it('lets the keys it lit go dark: each note heard gets its release on the piano, though not in the dance', () => {
+    const time = new FakeTime();
+    const heard: PerformanceEvent[] = [];
+    const sent: PerformanceEvent[] = [];
+    const player = new Player(
+      { onEvent: (e) => sent.push(e), onHeard: (e) => heard.push(e) },
+      { now: time.now, setInterval: time.setInterval, clearInterval: time.clearInterval },
+    );
+    // Notes every 50 ms, so some are scheduled but not yet heard when live playing comes in.
+    const notes = [];
+    for (let k = 0; k < 60; k++) notes.push(note(48 + (k % 24), 0.2 + k * 0.05, 0.2 + k * 0.05 + 0.3));
+    player.load(makePiece(notes));
+    player.play();
+    time.advance(1.3);
+    const sentBefore = sent.length;
+    player.giveWay();
+    time.advance(2);
+    const lit = new Set<number>();
+    for (const e of heard) {
+      if (e.kind === 'noteOn') lit.add(e.note);
+      else if (e.kind === 'noteOff') lit.delete(e.note);
+      else if (e.kind === 'allNotesOff') lit.clear();
+    }
+    expect([...lit], 'no key of the piece left lit').toEqual([]);
+    expect(sent.slice(sentBefore).filter((e) => e.kind !== 'noteOn'), 'no release reached the dance').toEqual([]);
+  });
+
   it('keeps the live key struck on a pitch the piece was holding', () => {
     expect(heldAfterTakeover(84, true), 'the live C6 still sounds').toBe(1);
     // A plain pause sends the piece's releases at the cut's heard time, after the live note.
