@@ -114,7 +114,8 @@ export function describeMidiError(err: unknown): string {
 export function describeMidiState(s: MidiState): string {
   switch (s.kind) {
     case 'idle':
-      return 'No MIDI keyboard connected. Play with your computer keys or the piano below.';
+      // A keyboard may well be plugged in: the page cannot see it before Connect MIDI.
+      return 'Press Connect MIDI to play a MIDI keyboard, or play with your computer keys or the piano below.';
     case 'unsupported':
       return 'This browser has no Web MIDI (Safari and iOS lack it). Use Chrome, Edge or Firefox for a MIDI keyboard, or play with your computer keys.';
     case 'requesting':
@@ -454,7 +455,18 @@ export function createMidiControl(container: HTMLElement, midi: MidiInput): Midi
   container.append(root);
 
   let optionsKey = '';
+  // The status line takes the focus when the button that had it goes away (connected), so a
+  // keyboard or screen-reader user is not thrown back to the top of the page.
+  status.tabIndex = -1;
   const render = (s: MidiState): void => {
+    const hadFocus = document.activeElement === button;
+    try {
+      show(s);
+    } finally {
+      if (hadFocus && button.hidden) (select.hidden ? status : select).focus();
+    }
+  };
+  const show = (s: MidiState): void => {
     root.dataset.state = s.kind;
     status.textContent = describeMidiState(s);
     status.title = s.kind === 'connected' ? s.inputs.map((i) => i.name).join('\n') : '';

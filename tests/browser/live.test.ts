@@ -344,7 +344,7 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
-  it('a MIDI keyboard without speakers gets the piano sound when the player ticks Sound, and keeps it after a reload', async () => {
+  it('a MIDI keyboard without speakers gets the piano sound when the player ticks Sound, and keeps it after a reload; Connect from the keyboard keeps the focus near', async () => {
     const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
     await context.grantPermissions(['midi'], { origin: new URL(h.url).origin });
     await ready(page); // its click on the play button is the gesture that lets sound start
@@ -365,7 +365,13 @@ describe('live play moves the puppet (issue 3)', () => {
       });
     const starts = () => page.evaluate(() => (window as unknown as { __starts: number }).__starts);
     await countStarts();
-    await connect(page, KBD.name);
+    // Connected from the keyboard: the button goes away, and the focus goes to the status line
+    // beside it (not back to the top of the page).
+    await page.locator('.ay-midi-connect').focus();
+    await page.keyboard.press('Enter');
+    await waitFor(page, () => document.querySelector('.ay-midi')?.getAttribute('data-state') === 'connected', 10_000, 'MIDI connected');
+    expect(await page.evaluate(() => document.activeElement?.className)).toBe('ay-midi-status');
+    expect(await page.locator('.ay-midi-status').innerText()).toContain(KBD.name);
     const box = page.locator('#midi-sound');
     expect(await box.isVisible(), 'Sound shows beside the MIDI status once connected').toBe(true);
     expect(await box.isChecked(), 'off by default: a digital piano makes its own sound').toBe(false);
