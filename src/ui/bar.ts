@@ -98,6 +98,15 @@ export class ControlBar {
       if (over > 0) grid.style.left = `${-Math.max(0, Math.min(over, r.left - PANEL_MARGIN))}px`;
     };
     settings.addEventListener('toggle', place);
+    // Escape closes the panel and gives the focus back to its summary (a keyboard user's way
+    // out; on a phone the open panel covers the buttons after it).
+    settings.addEventListener('keydown', (e) => {
+      if (e.key !== 'Escape' || !settings.open) return;
+      e.preventDefault();
+      e.stopPropagation();
+      settings.open = false;
+      (settings.querySelector('summary') as HTMLElement | null)?.focus();
+    });
     window.addEventListener('resize', place);
     // The bar reflows as the samples' progress comes and goes: the summary moves, the panel with it.
     if (typeof ResizeObserver !== 'undefined') new ResizeObserver(place).observe(container);

@@ -56,6 +56,8 @@ export class RecordUI {
   readonly recorder: Recorder;
   readonly button: HTMLButtonElement;
   readonly status: HTMLElement;
+  /** What a screen reader is told: the count-in beats, the start and the stop. */
+  private readonly said: HTMLElement;
   readonly panel: HTMLElement;
   private readonly panelText: HTMLElement;
   private readonly playBtn: HTMLButtonElement;
@@ -88,8 +90,12 @@ export class RecordUI {
 
     this.button = el('button', { type: 'button', class: 'rec-button', title: 'Record what you play (after a count-in of four beats)' }, 'Record');
     this.button.addEventListener('click', () => this.toggle());
-    this.status = el('span', { class: 'rec-status', role: 'status', 'data-state': 'idle' });
-    barSlot.append(this.button, this.status);
+    // The visible count and timer change ten times a second: no live region, or a screen
+    // reader would read every tenth. The count-in beats and the start and stop are said by a
+    // hidden status line instead.
+    this.status = el('span', { class: 'rec-status', 'aria-hidden': 'true', 'data-state': 'idle' });
+    this.said = el('span', { class: 'sr-only', role: 'status' });
+    barSlot.append(this.button, this.status, this.said);
 
     this.panel = el('div', { class: 'panel take-panel', role: 'group', 'aria-label': 'Your take' });
     this.panel.hidden = true;
@@ -284,9 +290,11 @@ export class RecordUI {
       this.status.dataset.state = st;
       this.button.textContent = active ? 'Stop' : 'Record';
       this.button.classList.toggle('recording', active);
-      this.status.setAttribute('aria-label', st === 'count-in' ? 'Count-in' : st === 'recording' ? 'Recording' : '');
+      if (st === 'recording') this.said.textContent = 'Recording';
+      else if (!active && this.said.textContent === 'Recording') this.said.textContent = 'Recording stopped';
     }
     if (stateChanged || shown !== this.shownValue) {
+      if (st === 'count-in') this.said.textContent = `Count-in ${shown}`;
       this.shownValue = shown;
       this.status.textContent = st === 'count-in' ? String(shown) : st === 'recording' ? `● ${elapsedText(shown / 10)}` : '';
     }

@@ -40,7 +40,9 @@ export class Sound {
   constructor(slot: HTMLElement) {
     this.indicator = document.createElement('span');
     this.indicator.className = 'samples-progress';
-    this.indicator.setAttribute('role', 'status');
+    // Not a live region while it counts (a screen reader would read every percent); the end
+    // is said once, when samples are missing (showProgress).
+    this.indicator.setAttribute('aria-live', 'off');
     this.indicator.textContent = progressText(0, 1);
     slot.append(this.indicator);
     // Where `new AudioBuffer` is missing, samples stay as decoded rather than fail to load.
@@ -53,6 +55,7 @@ export class Sound {
 
   private showProgress(p: SamplerProgress, done = false): void {
     if (done || p.loaded + p.failed >= p.total) {
+      if (p.failed > 0) this.indicator.setAttribute('aria-live', 'polite');
       this.indicator.textContent = p.failed > 0 ? `Piano samples: ${p.failed} of ${p.total} missing (synth fills in)` : '';
       this.indicator.hidden = p.failed === 0;
       // A phone's folded bar hides the loading figure but keeps this one (app.css).

@@ -307,6 +307,10 @@ describe('the lesson view (issue 5)', () => {
     await waitFor(page, () => window.__ayatsuri.recorder().state === 'count-in', 5_000, 'count-in');
     const countdown = await page.locator('.rec-status').innerText();
     expect(countdown, 'the visible count-in: 4, 3, 2, 1').toMatch(/^[1-4]$/);
+    // A screen reader hears the beats and the start and stop, not the timer's every tenth.
+    const said = page.locator('.slot-lesson [role="status"].sr-only');
+    expect(await said.textContent()).toMatch(/^Count-in [1-4]$/);
+    expect(await page.locator('.rec-status').getAttribute('aria-hidden')).toBe('true');
     const startTime = await page.evaluate(() => window.__ayatsuri.recorder().startTime);
     // The take, scheduled in the page with exact time stamps (as a MIDI keyboard stamps its notes).
     await page.evaluate(
@@ -324,10 +328,12 @@ describe('the lesson view (issue 5)', () => {
     );
     await waitFor(page, () => window.__ayatsuri.recorder().state === 'recording', 10_000, 'recording after the count-in');
     expect(await page.locator('.rec-status').innerText()).toMatch(/^● 0:0/);
+    expect(await said.textContent()).toBe('Recording');
     const endAt = startTime + PITCHES.length * BEAT + 0.3;
     await page.waitForFunction((t) => performance.now() / 1000 > t, endAt, { timeout: 30_000, polling: 100 });
     await page.locator('.rec-button').click(); // Stop
     await waitFor(page, () => window.__ayatsuri.lessonReport() !== null, 10_000, 'the report');
+    expect(await said.textContent()).toBe('Recording stopped');
 
     const r = (await page.evaluate(() => window.__ayatsuri.lessonReport()))!;
     expect(r).toMatchObject({ notes: 16, matched: 15, missed: 0, wrong: 1, extra: 0 });

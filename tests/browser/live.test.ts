@@ -265,7 +265,7 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
-  it('after a pick with the mouse in a drop-down, the space bar and the computer keys play again', async () => {
+  it('after a pick with the mouse in a drop-down, the space bar and the computer keys play again; Escape closes Settings', async () => {
     const { page, context, errors } = await openApp(h);
     await ready(page);
     type More = { playing(): boolean; settings(): { build: string } };
@@ -282,6 +282,13 @@ describe('live play moves the puppet (issue 3)', () => {
     await page.keyboard.up('KeyF');
     expect(await page.evaluate(() => (window.__ayatsuri as unknown as More).settings().build), 'F played a note, and left the build alone').toBe('male');
     expect(await page.evaluate(() => document.activeElement?.tagName)).not.toBe('SELECT');
+    // Escape, from a control inside the open panel, closes it and gives the focus to its summary.
+    const open = () => page.evaluate(() => (document.querySelector('#bar .settings') as HTMLDetailsElement).open);
+    expect(await open()).toBe(true);
+    await page.locator('#set-stiffness').focus();
+    await page.keyboard.press('Escape');
+    expect(await open(), 'Escape closed Settings').toBe(false);
+    expect(await page.evaluate(() => document.activeElement?.tagName)).toBe('SUMMARY');
     expect(errors).toEqual([]);
     await context.close();
   });
