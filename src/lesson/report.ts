@@ -134,10 +134,16 @@ export function describeTiming(ms: number): string {
   return r > 0 ? `${r} ms late` : `${-r} ms early`;
 }
 
-function describeTempo(scale: number): string {
-  const pct = Math.round((scale - 1) * 100);
+/**
+ * The take's tempo against the reference's. `scale` is a ratio of durations (2: the take
+ * took twice as long), so the tempo is 1/scale of the reference's: 2 is "50 % slower" (half
+ * the tempo), not "100 % slower", which would be a tempo of zero.
+ */
+export function describeTempo(scale: number): string {
+  const tempo = 1 / scale;
+  const pct = Math.round(Math.abs(tempo - 1) * 100);
   if (pct === 0) return 'at the reference’s tempo';
-  return pct > 0 ? `${pct} % slower than the reference` : `${-pct} % faster than the reference`;
+  return tempo < 1 ? `${pct} % slower than the reference` : `${pct} % faster than the reference`;
 }
 
 /** m:ss */

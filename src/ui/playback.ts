@@ -108,7 +108,8 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
       return false;
     }
     for (const w of r.file.warnings.slice(0, 3)) app.messages.show('warn', `${name}: ${w}`);
-    if (r.file.warnings.length > 3) app.messages.show('warn', `${name}: ${r.file.warnings.length - 3} more warnings.`);
+    const more = r.file.warnings.length - 3;
+    if (more > 0) app.messages.show('warn', `${name}: ${more} more warning${more === 1 ? '' : 's'}.`);
     player.pause();
     inputs.piano.clearSounding('file');
     player.load(piece);

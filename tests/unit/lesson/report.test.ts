@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { align } from '../../../src/lesson/align.ts';
 import type { NoteOnLike } from '../../../src/lesson/follow.ts';
-import { describeTiming, layoutTimeline, makeReport, noteName, reportText, timingColour } from '../../../src/lesson/report.ts';
+import { describeTempo, describeTiming, layoutTimeline, makeReport, noteName, reportText, timingColour } from '../../../src/lesson/report.ts';
 import { renderReport } from '../../../src/lesson/report-view.ts';
 import { alignTake } from '../../../src/lesson/notes.ts';
 import { Recorder, toMidiBytes } from '../../../src/lesson/recorder.ts';
@@ -57,8 +57,15 @@ describe('report: what the student reads after a take (issue 5 item 8)', () => {
     expect(text).toContain('5 softer on average');
     expect(text).toContain('Practise phrase 2 most.');
     const slow = makeReport(align(REF, REF.map((n) => ({ time: n.time * 1.1, pitch: n.pitch, velocity: n.velocity }))));
-    expect(reportText(slow)).toContain('10 % slower than the reference; timing below is measured at your tempo');
+    // Each note 1.1 times as late: a tempo of 1/1.1 of the reference's, 9 % slower.
+    expect(reportText(slow)).toContain('9 % slower than the reference; timing below is measured at your tempo');
     expect(reportText(slow)).toContain('Every phrase was good.');
+  });
+
+  it('gives a take twice as long as half the tempo, and one in two thirds of the time as 50 % faster', () => {
+    expect(describeTempo(2)).toBe('50 % slower than the reference');
+    expect(describeTempo(2 / 3)).toBe('50 % faster than the reference');
+    expect(describeTempo(1.002)).toBe('at the reference’s tempo');
   });
 
   it('describes timing with its sign in words', () => {
