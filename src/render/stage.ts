@@ -542,8 +542,14 @@ export class Stage {
     return cur.distance > 0 && Number.isFinite(fit) ? fit / cur.distance : null;
   }
 
-  /** Back to the app's own framing (a link without a camera, opened in the same tab). */
+  /**
+   * Back to the app's own view, as a fresh page opens (a link without a camera, opened in the
+   * same tab after one with a camera): the default angle, then the app's framing. Keeping the
+   * angle showed the student the puppet from behind, where a fresh browser showed it from the front.
+   */
   resetFraming(): void {
+    const cur = this.getCamera();
+    this.setCamera({ azimuth: DEFAULT_VIEW.azimuth, elevation: DEFAULT_VIEW.elevation, distance: cur.distance, target: cur.target });
     this.linkZoom = null;
     this.autoFrame = true;
     this.frame();

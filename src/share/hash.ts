@@ -70,8 +70,10 @@ export interface ShareState {
   readonly lesson: boolean;
   /** Absent: the app keeps its own. */
   readonly mode?: LessonMode;
-  /** Playback rate ×, MIN_RATE…MAX_RATE; absent: the app keeps its own. */
+  /** Playback rate ×, MIN_RATE…MAX_RATE; absent: ×1. */
   readonly tempo?: number;
+  /** The A–B loop the teacher set, piece seconds (a < b); absent: none. */
+  readonly loop?: { readonly a: number; readonly b: number };
 }
 
 export interface EncodeOptions {
@@ -115,6 +117,7 @@ const KEY = {
   lesson: 'lesson',
   mode: 'mode',
   tempo: 'tempo',
+  loop: 'loop',
   name: 'n',
   url: 'u',
   midi: 'm',
@@ -237,6 +240,10 @@ export async function encodeShareHash(state: ShareState, options: EncodeOptions 
     parts.push([KEY.start, numberText(clampStart(state.start))], [KEY.lesson, state.lesson ? '1' : '0']);
     if (state.mode === 'wait' || state.mode === 'follow') parts.push([KEY.mode, state.mode]);
     if (state.tempo !== undefined && Number.isFinite(state.tempo)) parts.push([KEY.tempo, numberText(clampTempo(state.tempo))]);
+    const loop = state.loop;
+    if (loop !== undefined && Number.isFinite(loop.a) && Number.isFinite(loop.b) && clampStart(loop.a) < clampStart(loop.b)) {
+      parts.push([KEY.loop, `${numberText(clampStart(loop.a))},${numberText(clampStart(loop.b))}`]);
+    }
 
     const notes: string[] = [];
     const piece = state.piece;
@@ -394,6 +401,15 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
       state.tempo = clampTempo(n);
       if (state.tempo !== n) messages.push(`The tempo in the link is out of range (it must be from ${MIN_RATE} to ${MAX_RATE}); ×${state.tempo} is used.`);
     }
+  }
+
+  const loop = params.get(KEY.loop);
+  if (loop !== null) {
+    const ab = loop.length <= 2 * (MAX_NUMBER_CHARS + 1) ? loop.split(',').map(parseNumber) : [];
+    const [a, b] = ab;
+    if (ab.length !== 2 || a === null || b === null || !(a >= 0 && b > a && b <= MAX_START_SECONDS)) {
+      messages.push('The A–B loop in the link could not be read (it needs two times in seconds, A before B), so the piece plays without a loop.');
+    } else state.loop = { a: a + 0, b };
   }
 
   const name = cleanName(params.get(KEY.name) ?? '');

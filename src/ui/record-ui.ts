@@ -239,7 +239,11 @@ export class RecordUI {
   private playBack(): void {
     if (this.bytes === null) return;
     this.sound.request();
-    if (this.playback.openBytes(this.bytes, this.takeName, true, { kind: 'take' })) this.playback.player.repeat = false;
+    if (this.playback.openBytes(this.bytes, this.takeName, true, { kind: 'take' })) {
+      this.playback.player.repeat = false;
+      // A take sounds as it was played, not at the tempo the piece was practised at.
+      this.playback.player.setRate(1);
+    }
   }
 
   private async shareTake(): Promise<void> {

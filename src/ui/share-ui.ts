@@ -98,10 +98,11 @@ export class ShareUI {
 
   /** A link to a take (or any MIDI bytes) as the piece, from its start. */
   async shareBytes(bytes: Uint8Array, name: string): Promise<string | null> {
-    return this.share({ kind: 'embedded', bytes, name }, undefined, 0, false);
+    // A take is shared as it was played: at ×1, whatever tempo the transport is set to.
+    return this.share({ kind: 'embedded', bytes, name }, undefined, 0, false, 1);
   }
 
-  private async share(piece: SharedPiece | undefined, fallbackUrl: string | undefined, start: number, lessonOpen: boolean): Promise<string | null> {
+  private async share(piece: SharedPiece | undefined, fallbackUrl: string | undefined, start: number, lessonOpen: boolean, tempo?: number): Promise<string | null> {
     if (this.busy) return null;
     this.busy = true;
     try {
@@ -109,7 +110,8 @@ export class ShareUI {
       // Only a view someone chose: the app's own framing is remade for the receiving screen.
       const camera = app.chosenCamera();
       const zoom = camera !== null ? app.cameraZoom() : null;
-      const rate = playback.player.rate;
+      const rate = tempo ?? playback.player.rate;
+      const loop = tempo === undefined ? playback.player.loop : null;
       const state: ShareState = {
         settings: app.currentSettings,
         ...(camera !== null ? { camera } : {}),
@@ -119,6 +121,8 @@ export class ShareUI {
         lesson: lessonOpen,
         ...(lessonOpen ? { mode: lesson.mode } : {}),
         ...(rate !== 1 ? { tempo: rate } : {}),
+        // The bars the teacher loops are what the student practises (not a take's: it has none).
+        ...(loop !== null ? { loop } : {}),
       };
       const r = await encodeShareHash(state, fallbackUrl !== undefined ? { fallbackUrl } : {});
       if (!r.ok) {
@@ -247,7 +251,12 @@ export class ShareUI {
   private finish(s: ShareState, openLesson: boolean): void {
     const { playback, lesson } = this.ctx;
     const player = playback.player;
-    if (s.tempo !== undefined) player.setRate(s.tempo);
+    // A link without a tempo is at ×1 (the Share button leaves ×1 out), whatever this tab played at.
+    player.setRate(s.tempo ?? 1);
+    // The link's loop, or none (a loop this tab had was for another link or piece).
+    if (s.loop !== undefined) {
+      if (!player.setLoop(s.loop)) this.ctx.app.messages.show('warn', 'The A–B loop in the link does not fit this piece, so it plays without a loop.');
+    } else player.setLoop(null);
     // A link made at a piece's end (before links were made from the top there) opens at the top.
     const start = player.piece !== null ? startingPoint(player.piece.notes, s.start) : 0;
     // Always: the piece may be one already playing here (the demo, when a demo link is opened in

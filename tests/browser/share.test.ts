@@ -192,6 +192,47 @@ describe('share links (issue 5)', () => {
     await context.close();
   });
 
+  it('a teacher’s tempo and A–B loop travel in the link, and a link without them opens at ×1, unlooped, seen from the front', async () => {
+    type More = { rate(): number; loop(): { a: number; b: number } | null };
+    const more = (page: Page) => page.evaluate(() => {
+      const d = window.__ayatsuri as unknown as More;
+      return { rate: d.rate(), loop: d.loop(), camera: window.__ayatsuri.camera() };
+    });
+    const { page, context, errors } = await openApp(h);
+    await waitFor(page, () => window.__ayatsuri?.playing() === true, 60_000, 'demo playing');
+    const looped = await encodeShareHash({
+      settings: { ...DEFAULT_SETTINGS },
+      camera: { azimuth: -2.3, elevation: 0.1, distance: 3.4, target: [0, 0.95, 0] },
+      start: 2,
+      lesson: false,
+      tempo: 0.75,
+      loop: { a: 2, b: 6 },
+      piece: { kind: 'embedded', bytes: scale(), name: 'looped.mid' },
+    });
+    if (!looped.ok) throw new Error(looped.message);
+    await page.evaluate((hash) => (location.hash = hash), looped.hash);
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'looped.mid', 30_000, 'the looped piece');
+    const a = await more(page);
+    expect(a.rate).toBe(0.75);
+    expect(a.loop).toEqual({ a: 2, b: 6 });
+    expect(a.camera!.azimuth).toBeCloseTo(-2.3, 3);
+    // The teacher shares again: the loop is in the new link too.
+    await page.locator('.share-button').click();
+    await waitFor(page, () => (document.querySelector('.share-link') as HTMLInputElement | null)?.value.includes('loop=') === true, 20_000, 'the link with its loop');
+    expect(await page.locator('.share-link').inputValue()).toContain('&tempo=0.75&loop=2,6');
+
+    const plain = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 0, lesson: false, piece: { kind: 'embedded', bytes: scale(), name: 'plain.mid' } });
+    if (!plain.ok) throw new Error(plain.message);
+    await page.evaluate((hash) => (location.hash = hash), plain.hash);
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'plain.mid', 30_000, 'the plain piece');
+    const b = await more(page);
+    expect(b.rate, 'as in a fresh browser: ×1').toBe(1);
+    expect(b.loop, 'and no loop').toBeNull();
+    expect(b.camera!.azimuth, 'and the usual view, not the last link’s').toBeCloseTo(DEFAULT_VIEW.azimuth, 3);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('a javascript: address for the piece is refused with a message, and nothing runs', async () => {
     const { page, context, errors } = await openApp(h, { hash: '#v=1&u=javascript%3Awindow.__pwned%3D1' });
     const messages = await opensSafely(page, errors);

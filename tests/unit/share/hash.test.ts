@@ -270,6 +270,20 @@ describe('hostile and broken links open with safe defaults and one message per b
     expect(slow.messages).toHaveLength(1);
   });
 
+  it('carries the A–B loop the teacher set, and reads a bad one as none, with a message', async () => {
+    const hash = await encoded({ ...LESSON, loop: { a: 6, b: 12.25 } });
+    expect(hash).toMatch(/&tempo=0\.75&loop=6,12\.25$/);
+    const back = await decodeShareHash(hash);
+    expect(back.state.loop).toEqual({ a: 6, b: 12.25 });
+    expect(back.messages).toEqual([]);
+    for (const bad of ['12,6', '6', '6,6', 'a,b', '-1,4', '1,2,3', `0,${'9'.repeat(40)}`]) {
+      const r = await decodeShareHash(`#t=0&loop=${bad}`);
+      expect(r.state.loop, bad).toBeUndefined();
+      expect(r.messages, bad).toHaveLength(1);
+    }
+    expect(await encoded({ ...LESSON, loop: { a: 5, b: 5 } }), 'an empty loop is left out').not.toContain('loop=');
+  });
+
   it('refuses a piece address that is not https: javascript:, data:, http:, file:', async () => {
     for (const u of ['javascript:alert(document.cookie)', 'data:text/html,%3Cscript%3Ealert(1)%3C/script%3E', 'http://example.org/a.mid', 'file:///etc/passwd', 'not a url']) {
       const r = await decodeShareHash(`#v=1&u=${encodeURIComponent(u)}`);
@@ -346,7 +360,7 @@ describe('hostile and broken links open with safe defaults and one message per b
 
   it('never echoes the link into its messages, so no markup reaches the page', async () => {
     const evil = '%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E';
-    const keys = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'tempo', 'u', 'm'];
+    const keys = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'tempo', 'loop', 'u', 'm'];
     const r = await decodeShareHash(`#${keys.map((k) => `${k}=${evil}`).join('&')}&n=${evil}`);
     expect(r.messages.length).toBe(keys.length);
     for (const m of r.messages) expect(m).not.toMatch(/[<>]|onerror/);

@@ -116,6 +116,11 @@ export function expectValidState(state: ShareState): void {
   expect(state.start).toBeGreaterThanOrEqual(0);
   expect(state.start).toBeLessThanOrEqual(MAX_START_SECONDS);
   expect(typeof state.lesson).toBe('boolean');
+  if (state.loop !== undefined) {
+    expect(state.loop.a).toBeGreaterThanOrEqual(0);
+    expect(state.loop.b).toBeGreaterThan(state.loop.a);
+    expect(state.loop.b).toBeLessThanOrEqual(MAX_START_SECONDS);
+  }
   if (state.mode !== undefined) expect(['wait', 'follow']).toContain(state.mode);
   if (state.tempo !== undefined) {
     expect(state.tempo).toBeGreaterThanOrEqual(MIN_RATE);
