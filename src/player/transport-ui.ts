@@ -182,8 +182,8 @@ export function createTransportUI(container: HTMLElement, player: TransportContr
     for (const b of [playBtn, loopA, loopB, tempo, timeline]) b.disabled = !has;
     const playing = player.playing;
     playBtn.textContent = playing ? '❚❚' : '▶';
+    // The label names what a press does; no aria-pressed as well ("Pause, pressed" says it twice).
     playBtn.setAttribute('aria-label', playing ? 'Pause' : 'Play');
-    playBtn.setAttribute('aria-pressed', playing ? 'true' : 'false');
     if (dur !== shownMax) {
       shownMax = dur;
       timeline.max = String(dur);

@@ -94,6 +94,8 @@ export class App {
       },
       onToggleStats: () => this.stats.toggle(),
     });
+    this.stats.onToggle = (shown) => this.bar.setStatsShown(shown);
+    this.bar.setStatsShown(this.stats.visible);
 
     const gl = webglSupport();
     if (!gl.ok) {

@@ -34,6 +34,7 @@ export class ControlBar {
   private readonly build: HTMLSelectElement;
   private readonly split: HTMLInputElement;
   private readonly splitLabel: HTMLElement;
+  private readonly statsBtn: HTMLElement;
   private readonly follow: HTMLInputElement;
   private readonly stiffness: HTMLInputElement;
   private readonly settle: HTMLInputElement;
@@ -63,6 +64,7 @@ export class ControlBar {
     this.splitLabel = el('output', { for: 'set-split' });
     this.split.addEventListener('input', () => {
       this.splitLabel.textContent = noteName(Number(this.split.value));
+      this.split.setAttribute('aria-valuetext', noteName(Number(this.split.value)));
       handlers.onChange({ split: Number(this.split.value) });
     });
     this.follow = el('input', { id: 'set-follow', type: 'checkbox' });
@@ -111,7 +113,8 @@ export class ControlBar {
     // The bar reflows as the samples' progress comes and goes: the summary moves, the panel with it.
     if (typeof ResizeObserver !== 'undefined') new ResizeObserver(place).observe(container);
 
-    const statsBtn = el('button', { type: 'button', id: 'toggle-stats', title: 'Show frame rate and latency (` key)' }, 'Stats');
+    const statsBtn = el('button', { type: 'button', id: 'toggle-stats', 'aria-pressed': 'false', title: 'Show frame rate and latency (` key)' }, 'Stats');
+    this.statsBtn = statsBtn;
     statsBtn.addEventListener('click', () => handlers.onToggleStats());
 
     // In a narrow or short window (a phone) the bar would wrap into rows that cover a third of
@@ -140,6 +143,11 @@ export class ControlBar {
    * Folds the bar to its play and sound buttons (`true`) or shows every control. Only a
    * narrow or short window shows the fold (app.css); elsewhere every control is always shown.
    */
+  /** The Stats button shows whether the stats are on (button or ` key). */
+  setStatsShown(shown: boolean): void {
+    this.statsBtn.setAttribute('aria-pressed', shown ? 'true' : 'false');
+  }
+
   setFolded(folded: boolean): void {
     this.root.classList.toggle('folded', folded);
     this.more.setAttribute('aria-expanded', String(!folded));
@@ -151,6 +159,8 @@ export class ControlBar {
     this.build.value = s.build;
     this.split.value = String(s.split);
     this.splitLabel.textContent = noteName(s.split);
+    // A screen reader reads the note ("E4"), not the MIDI number the slider holds.
+    this.split.setAttribute('aria-valuetext', noteName(s.split));
     this.follow.checked = s.followHands;
     this.stiffness.value = String(s.stiffness);
     this.settle.value = String(s.settle);

@@ -11,6 +11,7 @@
  */
 import { noteOff, noteOn, type EventSource, type PerformanceEvent } from '../midi/events.ts';
 import { saneStampMs } from '../midi/decode.ts';
+import { noteName } from './notes.ts';
 
 // ---------------------------------------------------------------------------
 // Geometry (pure)
@@ -28,16 +29,13 @@ const FULL_FORCE_DEPTH = 0.9;
 /** Black key centres relative to the gap between their white neighbours, as on a real piano. */
 const BLACK_OFFSET: readonly number[] = [0, -0.1, 0, 0.1, 0, 0, -0.12, 0, 0, 0, 0.12, 0];
 const IS_BLACK: readonly boolean[] = [false, true, false, true, false, false, true, false, true, false, true, false];
-const NAMES = ['C', 'C♯', 'D', 'D♯', 'E', 'F', 'F♯', 'G', 'G♯', 'A', 'A♯', 'B'];
 
 export function isBlackKey(note: number): boolean {
   return IS_BLACK[((note % 12) + 12) % 12];
 }
 
-/** "C4" for 60 (scientific pitch notation, middle C = C4). */
-export function noteName(note: number): string {
-  return `${NAMES[((note % 12) + 12) % 12]}${Math.floor(note / 12) - 1}`;
-}
+/** "C4" for 60 (scientific pitch notation, middle C = C4): one spelling for the whole UI. */
+export { noteName };
 
 export interface PianoLayout {
   /** Lowest and highest notes shown (both white keys). */

@@ -26,8 +26,12 @@ export class StatsOverlay {
     this.lines.push(line);
   }
 
+  /** Called with each change of visibility (the Stats button's pressed state follows it). */
+  onToggle: (shown: boolean) => void = () => {};
+
   toggle(show = !this.visible): void {
     this.el.hidden = !show;
+    this.onToggle(show);
   }
 
   /** Called once per drawn frame; repaints its text at most 4× a second. */

@@ -285,6 +285,13 @@ describe('live play moves the puppet (issue 3)', () => {
     // Escape, from a control inside the open panel, closes it and gives the focus to its summary.
     const open = () => page.evaluate(() => (document.querySelector('#bar .settings') as HTMLDetailsElement).open);
     expect(await open()).toBe(true);
+    // A screen reader reads the split as a note, and hears whether Stats is on.
+    expect(await page.locator('#set-split').getAttribute('aria-valuetext')).toMatch(/^[A-G][♯#]?\d$/);
+    expect(await page.locator('#toggle-stats').getAttribute('aria-pressed')).toBe('false');
+    await page.locator('#toggle-stats').click();
+    expect(await page.locator('#toggle-stats').getAttribute('aria-pressed')).toBe('true');
+    await page.keyboard.press('Backquote');
+    expect(await page.locator('#toggle-stats').getAttribute('aria-pressed'), 'the ` key too').toBe('false');
     await page.locator('#set-stiffness').focus();
     await page.keyboard.press('Escape');
     expect(await open(), 'Escape closed Settings').toBe(false);
