@@ -72,6 +72,7 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
   // The hint is for a first connection ever: a returning player has seen it (or chosen).
   let hintDue = !store.prefs.midi.connected && !store.prefs.midi.sound;
   let previous: MidiInputInfo[] = [];
+  let previousSelected = 'all';
   let seenConnected = false;
   const midi = new MidiInput(send, (s) => {
     soundBox.hidden = s.kind !== 'connected' && s.kind !== 'no-devices';
@@ -87,6 +88,14 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
     for (const d of previous) {
       if (!now.some((p) => p.id === d.id)) app.messages.show('warn', `MIDI keyboard disconnected: ${d.name}. Its notes were released.`);
     }
+    // The input picked comes back: the others are not listened to again, which the player
+    // would otherwise only find out when one of them stops making the puppet dance.
+    const selected = s.kind === 'connected' ? s.selected : 'all';
+    if (selected !== 'all' && previousSelected === 'all' && now.length > 1 && !previous.some((p) => p.id === selected)) {
+      const back = now.find((d) => d.id === selected);
+      if (back !== undefined) app.messages.show('info', `Listening to ${back.name} only again, as you picked; choose “All inputs” to play the others.`);
+    }
+    previousSelected = selected;
     previous = now;
     // Remembered: connected (and which input), or refused. A keyboard unplugged is still wanted.
     if (s.kind === 'connected' || s.kind === 'no-devices') {

@@ -186,6 +186,25 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('with one of two keyboards picked, says so when it is plugged back in and the other stops being heard', async () => {
+    const KBD2 = { id: 'kbd-2', name: 'Second Keys 88' };
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD, KBD2] } });
+    await ready(page);
+    await connect(page);
+    await page.selectOption('.ay-midi-select', KBD.id);
+    await page.evaluate((id) => window.__fakeMidi.unplug(id), KBD.id);
+    await waitFor(page, () => window.__ayatsuri.messages().some((m) => m.startsWith('MIDI keyboard disconnected')), 10_000, 'the unplug said');
+    await page.evaluate((d) => window.__fakeMidi.plug(d.id, d.name), KBD);
+    await page.waitForFunction((name) => window.__ayatsuri.messages().some((m) => m.includes(`Listening to ${name} only again`)), KBD.name, { timeout: 10_000 });
+    // And it is so: the second keyboard's notes no longer reach the dance.
+    const sent = await page.evaluate(() => window.__ayatsuri.eventsSent());
+    await page.evaluate((id) => window.__fakeMidi.send(id, [0x90, 72, 100]), KBD2.id);
+    await page.waitForTimeout(300);
+    expect(await page.evaluate(() => window.__ayatsuri.eventsSent())).toBe(sent);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('the computer keyboard and a click on the on-screen piano move the puppet too', async () => {
     const { page, context } = await openApp(h);
     await ready(page);
