@@ -84,6 +84,8 @@ const STATUS_OVER = 1;
 const STATUS_RUN_WAIT = 2;
 const STATUS_RUN_FOLLOW = 3;
 const STATUS_WAITING = 16;
+/** Ready before the first note, its group known: STATUS_READY_AT − group · 256 − keys (≤ −16). */
+const STATUS_READY_AT = -16;
 
 const EV_OFF = 0;
 const EV_ON = 1;
@@ -519,8 +521,13 @@ export class LessonView {
     // A number first, the text only when it changes: nothing is built per frame.
     let key: number;
     let keys: number[] = this.awaitedScratch;
-    if (!this.running) key = STATUS_READY;
-    else if (pos >= piece.duration) key = STATUS_OVER;
+    if (!this.running) {
+      // The keys of the first note or chord are marked before the lesson begins, so the
+      // student knows where to start.
+      const g = f.nextGroup(now);
+      keys = f.awaited(g, now, this.awaitedScratch);
+      key = g < 0 ? STATUS_READY : STATUS_READY_AT - g * 256 - keys.length;
+    } else if (pos >= piece.duration) key = STATUS_OVER;
     else if (f.waiting(now)) {
       const g = f.nextGroup(now);
       keys = f.awaited(g, now, this.awaitedScratch);
@@ -529,15 +536,16 @@ export class LessonView {
     if (key === this.statusKey) return;
     this.statusKey = key;
     const waiting = key >= STATUS_WAITING;
-    this.showAwaited(waiting ? keys : NO_KEYS);
+    const ready = key === STATUS_READY || key <= STATUS_READY_AT;
+    this.showAwaited(waiting || ready ? keys : NO_KEYS);
     let text: string;
-    if (key === STATUS_READY) text = 'Play the first note, or press Record, and the teacher begins.';
+    if (ready) text = keys.length > 0 ? `Play the first note (${keys.map(noteName).join(' ')}), or press Record, and the teacher begins.` : 'Play the first note, or press Record, and the teacher begins.';
     else if (key === STATUS_OVER) text = 'The piece is over. Press Start again, or Record a take.';
     else if (waiting) text = keys.length > 0 ? `The teacher waits for you: ${keys.map(noteName).join(' ')}` : 'The teacher waits for you.';
     else if (key === STATUS_RUN_WAIT) text = 'The teacher plays, and waits at each note you have not played.';
     else text = 'The teacher plays on: play along.';
     this.statusLine.textContent = text;
-    this.statusLine.dataset.state = waiting ? 'waiting' : key === STATUS_READY ? 'ready' : key === STATUS_OVER ? 'over' : 'playing';
+    this.statusLine.dataset.state = waiting ? 'waiting' : ready ? 'ready' : key === STATUS_OVER ? 'over' : 'playing';
   }
 }
 

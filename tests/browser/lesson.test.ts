@@ -150,6 +150,9 @@ describe('the lesson view (issue 5)', () => {
     await connect(page);
     await page.waitForTimeout(1000);
     expect((await lesson(page)).position, 'nothing played: the teacher has not begun').toBe(0);
+    // Before the first note, its key is marked and named, so the student knows where to start.
+    expect(await awaitedKeys(page)).toEqual([PITCHES[0]]);
+    expect(await page.locator('.lesson-status').innerText()).toMatch(/^Play the first note \(C4\)/);
 
     await key(page, PITCHES[0], true);
     await page.waitForTimeout(200);
