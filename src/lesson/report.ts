@@ -48,6 +48,8 @@ export interface LessonReport {
   readonly end: number;
   /** Performance seconds per reference second (1.1: 10 % slower). */
   readonly tempoScale: number;
+  /** The transport's tempo during the take (ReportOptions.practiceRate); the tempo is judged against it. */
+  readonly practiceRate: number;
   readonly totals: PhraseReport;
   readonly phrases: readonly PhraseReport[];
   /** In time order. */
@@ -61,6 +63,11 @@ export interface ReportOptions {
   readonly goodMs?: number;
   /** …and up to which it is 'fair' (default 70). */
   readonly fairMs?: number;
+  /**
+   * The transport's tempo the take was practised at (default 1): at ×0.75 a take at exactly
+   * that tempo is "at the practice tempo", not slower than the written one.
+   */
+  readonly practiceRate?: number;
 }
 
 /** Beyond this the colour of a timing deviation no longer changes (ms). */
@@ -124,7 +131,9 @@ export function makeReport(a: Alignment, options: ReportOptions = {}): LessonRep
     if (m.time < start) start = m.time;
     if (m.time > end) end = m.time;
   }
-  return { start, end, tempoScale: a.tempo.scale, totals, phrases, markers, hardest };
+  const rate = options.practiceRate;
+  const practiceRate = rate !== undefined && Number.isFinite(rate) && rate > 0 ? rate : 1;
+  return { start, end, tempoScale: a.tempo.scale, practiceRate, totals, phrases, markers, hardest };
 }
 
 /** "12 ms late", "30 ms early", "on time" (within 1 ms). */
@@ -139,11 +148,13 @@ export function describeTiming(ms: number): string {
  * took twice as long), so the tempo is 1/scale of the reference's: 2 is "50 % slower" (half
  * the tempo), not "100 % slower", which would be a tempo of zero.
  */
-export function describeTempo(scale: number): string {
-  const tempo = 1 / scale;
+export function describeTempo(scale: number, practiceRate = 1): string {
+  // Against the tempo practised at: at ×0.75 the expected take lasts 1/0.75 of the reference.
+  const tempo = 1 / (scale * practiceRate);
   const pct = Math.round(Math.abs(tempo - 1) * 100);
-  if (pct === 0) return 'at the reference’s tempo';
-  return tempo < 1 ? `${pct} % slower than the reference` : `${pct} % faster than the reference`;
+  const against = practiceRate === 1 ? 'the reference' : `the practice tempo (×${Math.round(practiceRate * 100) / 100})`;
+  if (pct === 0) return practiceRate === 1 ? 'at the reference’s tempo' : `at ${against}`;
+  return tempo < 1 ? `${pct} % slower than ${against}` : `${pct} % faster than ${against}`;
 }
 
 /** m:ss */
@@ -172,7 +183,7 @@ export function reportText(r: LessonReport): string {
   const lines: string[] = [];
   const pct = t.notes > 0 ? Math.round((100 * t.matched) / t.notes) : 0;
   lines.push(`${t.notes} notes: ${t.matched} played right (${pct} %), ${t.missed} missed, ${t.wrong} wrong, ${t.extra} extra.`);
-  lines.push(`Tempo: ${describeTempo(r.tempoScale)}${Math.abs(r.tempoScale - 1) >= 0.005 ? '; timing below is measured at your tempo' : ''}.`);
+  lines.push(`Tempo: ${describeTempo(r.tempoScale, r.practiceRate)}${Math.abs(r.tempoScale - 1) >= 0.005 ? '; timing below is measured at your tempo' : ''}.`);
   if (t.matched > 0) {
     lines.push(`Timing: ${describeTiming(t.timingMeanMs)} on average, ${Math.round(t.timingMeanAbsMs)} ms off per note; ${dynamics(t.velocityMean)}.`);
   }

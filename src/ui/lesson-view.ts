@@ -329,7 +329,7 @@ export class LessonView {
     }
     try {
       const a = align(ref, takeNotes(take), { beatSeconds: pieceBeatSeconds(this.refPiece) });
-      const report = makeReport(a);
+      const report = makeReport(a, { practiceRate: this.playback.player.rate });
       const heading = el('h3', { class: 'lesson-report-heading' }, 'Your take');
       const box = el('div');
       renderReport(box, report);

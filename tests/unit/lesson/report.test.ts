@@ -68,6 +68,14 @@ describe('report: what the student reads after a take (issue 5 item 8)', () => {
     expect(describeTempo(1.002)).toBe('at the reference’s tempo');
   });
 
+  it('judges a take practised at ×0.75 against that tempo, not the written one', () => {
+    const at = (stretch: number) => align(REF, REF.map((n) => ({ time: n.time * stretch, pitch: n.pitch, velocity: n.velocity })));
+    const exact = makeReport(at(1 / 0.75), { practiceRate: 0.75 });
+    expect(reportText(exact)).toContain('Tempo: at the practice tempo (×0.75)');
+    expect(reportText(makeReport(at(1.5), { practiceRate: 0.75 }))).toContain('11 % slower than the practice tempo (×0.75)');
+    expect(reportText(makeReport(at(1 / 0.75))), 'the same take judged at ×1').toContain('25 % slower than the reference');
+  });
+
   it('describes timing with its sign in words', () => {
     expect(describeTiming(12.4)).toBe('12 ms late');
     expect(describeTiming(-80)).toBe('80 ms early');
