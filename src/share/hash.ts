@@ -45,6 +45,8 @@ export const DEFAULT_SHARE_CAMERA: CameraState = Object.freeze({
 });
 
 export type LessonMode = 'wait' | 'follow';
+/** Where the teacher puppet stands in a lesson: beside the student's, or over it as a ghost. */
+export type LessonLayout = 'beside' | 'ghost';
 
 export type SharedPiece =
   /** The MIDI file itself, carried in the link. `name` '' means "use the file's own". */
@@ -70,6 +72,8 @@ export interface ShareState {
   readonly lesson: boolean;
   /** Absent: the app keeps its own. */
   readonly mode?: LessonMode;
+  /** Absent: beside. */
+  readonly layout?: LessonLayout;
   /** Playback rate ×, MIN_RATE…MAX_RATE; absent: ×1. */
   readonly tempo?: number;
   /** The A–B loop the teacher set, piece seconds (a < b); absent: none. */
@@ -116,6 +120,7 @@ const KEY = {
   start: 't',
   lesson: 'lesson',
   mode: 'mode',
+  layout: 'layout',
   tempo: 'tempo',
   loop: 'loop',
   name: 'n',
@@ -239,6 +244,7 @@ export async function encodeShareHash(state: ShareState, options: EncodeOptions 
     }
     parts.push([KEY.start, numberText(clampStart(state.start))], [KEY.lesson, state.lesson ? '1' : '0']);
     if (state.mode === 'wait' || state.mode === 'follow') parts.push([KEY.mode, state.mode]);
+    if (state.layout === 'ghost' || state.layout === 'beside') parts.push([KEY.layout, state.layout]);
     if (state.tempo !== undefined && Number.isFinite(state.tempo)) parts.push([KEY.tempo, numberText(clampTempo(state.tempo))]);
     const loop = state.loop;
     if (loop !== undefined && Number.isFinite(loop.a) && Number.isFinite(loop.b) && clampStart(loop.a) < clampStart(loop.b)) {
@@ -392,6 +398,10 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
   const mode = params.get(KEY.mode);
   if (mode === 'wait' || mode === 'follow') state.mode = mode;
   else if (mode !== null) messages.push('The lesson mode in the link is not “wait” or “follow”, so the app keeps its own.');
+
+  const layout = params.get(KEY.layout);
+  if (layout === 'beside' || layout === 'ghost') state.layout = layout;
+  else if (layout !== null) messages.push('The lesson layout in the link is not “beside” or “ghost”, so the teacher stands beside.');
 
   const tempo = params.get(KEY.tempo);
   if (tempo !== null) {

@@ -14,6 +14,7 @@ export {
   type DecodeResult,
   type EncodeOptions,
   type EncodeResult,
+  type LessonLayout,
   type LessonMode,
   type SharedPiece,
   type ShareState,

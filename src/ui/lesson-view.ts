@@ -226,6 +226,11 @@ export class LessonView {
     return this.opened;
   }
 
+  /** Where the teacher stands (a share link carries it). */
+  get layout(): TeacherLayout {
+    return this.layoutValue;
+  }
+
   get mode(): FollowMode {
     return this.modeValue;
   }

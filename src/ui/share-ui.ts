@@ -7,7 +7,7 @@
  * (textContent only) and its default, and a piece that does not load leaves the demo dancing.
  */
 import { fromHere, startingPoint } from '../player/piece.ts';
-import { cleanName, decodeShareHash, encodeShareHash, fetchPiece, shareUrl, type LessonMode, type SharedPiece, type ShareState } from '../share/index.ts';
+import { cleanName, decodeShareHash, encodeShareHash, fetchPiece, shareUrl, type LessonLayout, type LessonMode, type SharedPiece, type ShareState } from '../share/index.ts';
 import type { App } from './app.ts';
 import type { LoadedPiece, Playback } from './playback.ts';
 
@@ -15,6 +15,9 @@ import type { LoadedPiece, Playback } from './playback.ts';
 export interface LessonLink {
   readonly isOpen: boolean;
   readonly mode: LessonMode;
+  /** Where the teacher puppet stands. */
+  readonly layout: LessonLayout;
+  setLayout(layout: LessonLayout): void;
   /** The piece the lesson is a try at (a take played back is not it). */
   reference(): LoadedPiece | null;
   /** Piece seconds the lesson starts from. */
@@ -119,7 +122,7 @@ export class ShareUI {
         ...(piece !== undefined ? { piece } : {}),
         start: Number.isFinite(start) ? start : 0,
         lesson: lessonOpen,
-        ...(lessonOpen ? { mode: lesson.mode } : {}),
+        ...(lessonOpen ? { mode: lesson.mode, layout: lesson.layout } : {}),
         ...(rate !== 1 ? { tempo: rate } : {}),
         // The bars the teacher loops are what the student practises (not a take's: it has none).
         ...(loop !== null ? { loop } : {}),
@@ -264,7 +267,10 @@ export class ShareUI {
     player.seek(start);
     // The lesson gets the link's start itself: derived from a player that plays, it would be
     // taken for a piece just begun and moved to the top (fromHere).
-    if (openLesson) lesson.open(s.mode, start);
+    if (openLesson) {
+      lesson.setLayout(s.layout ?? 'beside');
+      lesson.open(s.mode, start);
+    }
     else {
       // A link without a lesson, opened in the same tab during one: the link's view is no lesson.
       lesson.close();

@@ -213,6 +213,16 @@ describe('the lesson view (issue 5)', () => {
     await key(page, PITCHES[0], false);
     expect((await lesson(page)).position).toBeCloseTo(BEAT, 6);
     expect(await page.locator('.lesson-status').getAttribute('data-state')).toBe('waiting');
+    // The teacher as a ghost over the student's puppet travels in the lesson's link.
+    await page.selectOption('.lesson-layout', 'ghost');
+    await page.locator('.share-button').click();
+    await page.waitForFunction(() => window.__ayatsuri.shareLink().includes('layout=ghost'), undefined, { timeout: 20_000 });
+    const ghostLink = await page.evaluate(() => window.__ayatsuri.shareLink());
+    const b = await openApp(h, { hash: ghostLink.slice(ghostLink.indexOf('#')) });
+    await waitFor(b.page, () => window.__ayatsuri?.lesson().open === true, 60_000, 'the lesson from the link');
+    expect((await lesson(b.page)).layout, 'the student sees the teacher as the teacher set it').toBe('ghost');
+    expect(b.errors).toEqual([]);
+    await b.context.close();
     expect(errors).toEqual([]);
     await context.close();
   });

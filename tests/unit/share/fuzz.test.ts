@@ -10,7 +10,7 @@ import { encodeBase64url } from '../../../src/share/base64url.ts';
 import { decodeShareHash, encodeShareHash } from '../../../src/share/hash.ts';
 import { expectValidState, int, pick, randomState } from './helpers.ts';
 
-const KEYS = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'tempo', 'loop', 'n', 'u', 'm', 'x', '', '%', 'constructor', '__proto__'];
+const KEYS = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'layout', 'tempo', 'loop', 'n', 'u', 'm', 'x', '', '%', 'constructor', '__proto__'];
 /** Longest a decode may take (ms), a bomb included, on a loaded two-core machine. */
 const MAX_DECODE_MS = 3000;
 
@@ -22,7 +22,7 @@ function hostileValues(rng: Rng): readonly string[] {
     'javascript:alert(1)', 'data:text/html,%3Cb%3E', 'http://example.org/a.mid', 'file:///etc/passwd', 'https://example.org/a.mid', 'https://u:p@example.org/a.mid',
     '%', '%zz', '%ED%A0%80', '%E0%A4%A', '%00%01%1B', '\u202e', '😀'.repeat(300),
     ',,,,,', '1,2,3,4,5,6', 'NaN,0,0,0,0,0', '1e300,1,1,1,1,1', '0,0,0,0,0,0,0,0', '2,1', '0,1e999', '4,4', '3,9',
-    'female', 'male', 'wait', 'follow', '1', '0', 'true',
+    'female', 'male', 'wait', 'follow', 'ghost', 'beside', '1', '0', 'true',
     encodeBase64url(junk), encodeBase64url(junk.subarray(0, 7)), 'A', 'AAAA', '====', '-_-_',
     encodeBase64url(deflateRawSync(new TextEncoder().encode('<html>not midi</html>'))),
   ];
@@ -54,7 +54,7 @@ function mutate(rng: Rng, hash: string, values: readonly string[], bomb: string)
         h = h.slice(0, at) + h.slice(at, at + int(rng, 1, 300)) + h.slice(at);
         break;
       case 6: // a value replaced
-        h = h.replace(new RegExp(`([#&]${pick(rng, KEYS.slice(0, 15))}=)[^&]*`), `$1${pick(rng, values)}`);
+        h = h.replace(new RegExp(`([#&]${pick(rng, KEYS.slice(0, 16))}=)[^&]*`), `$1${pick(rng, values)}`);
         break;
       case 7: // noise
         h = h.slice(0, at) + String.fromCharCode(...Array.from({ length: int(rng, 1, 30) }, () => int(rng, 0, 0xffff))) + h.slice(at);

@@ -270,6 +270,15 @@ describe('hostile and broken links open with safe defaults and one message per b
     expect(slow.messages).toHaveLength(1);
   });
 
+  it('carries the lesson layout (the teacher as a ghost), and reads an unknown one as beside', async () => {
+    const hash = await encoded({ ...LESSON, layout: 'ghost' });
+    expect(hash).toContain('&mode=wait&layout=ghost&tempo=0.75');
+    expect((await decodeShareHash(hash)).state.layout).toBe('ghost');
+    const bad = await decodeShareHash('#lesson=1&layout=%3Cb%3E');
+    expect(bad.state.layout).toBeUndefined();
+    expect(bad.messages).toHaveLength(1);
+  });
+
   it('carries the A–B loop the teacher set, and reads a bad one as none, with a message', async () => {
     const hash = await encoded({ ...LESSON, loop: { a: 6, b: 12.25 } });
     expect(hash).toMatch(/&tempo=0\.75&loop=6,12\.25$/);
@@ -360,7 +369,7 @@ describe('hostile and broken links open with safe defaults and one message per b
 
   it('never echoes the link into its messages, so no markup reaches the page', async () => {
     const evil = '%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E';
-    const keys = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'tempo', 'loop', 'u', 'm'];
+    const keys = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'layout', 'tempo', 'loop', 'u', 'm'];
     const r = await decodeShareHash(`#${keys.map((k) => `${k}=${evil}`).join('&')}&n=${evil}`);
     expect(r.messages.length).toBe(keys.length);
     for (const m of r.messages) expect(m).not.toMatch(/[<>]|onerror/);
