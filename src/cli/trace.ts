@@ -64,6 +64,7 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
       onEvent: (ev) => sim.push(ev),
       onRetract: (t) => sim.flush(t),
       onBeatGrid: (g) => sim.setBeatGrid(g?.tempos ?? null, g?.offset ?? 0),
+      onAnchor: (t) => sim.anchor(t),
     },
     {
       now: () => clock,
@@ -106,7 +107,10 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
       (tick as (() => void) | null)?.();
       nextTick += tickS;
     }
-    sim.advanceTo(frameClock);
+    // The pose at the first step at or after the frame's time (the steps count from the piece's
+    // start: at 60 fps every 8th). Without the nanosecond of slack, rounding in the page time of
+    // the piece's start put every frame one step late.
+    sim.advanceTo(frameClock - 1e-9);
     sim.writePose(pose);
     const strings: number[][] = [];
     for (let s = 0; s < STRING_COUNT; s++) {
@@ -121,7 +125,9 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
     frames.push({ t: r6(t), strings, bodies, facing: r6(pose[PH_FACING]) });
   }
   player.dispose();
-  sim.mapper.closeLog(clock);
+  // The mapping's log counts from the anchor (the piece's start): back to page time, then to piece time.
+  const origin = sim.origin;
+  sim.mapper.closeLog(clock - origin);
   const log = sim.mapper.log;
   return {
     ok: true,
@@ -129,8 +135,8 @@ export function trace(bytes: Uint8Array, opts: TraceOptions): { ok: true; json: 
       fps: opts.fps,
       build: opts.build,
       strings: [...STRING_NAMES],
-      notes: log.notes.map((n) => ({ pitch: n.pitch, start: r6(n.start - offset), end: r6(n.end - offset), hand: n.hand })),
-      chords: log.chords.map((c) => ({ start: r6(c.start - offset), end: r6(c.end - offset), root: c.root, quality: c.quality })),
+      notes: log.notes.map((n) => ({ pitch: n.pitch, start: r6(n.start + origin - offset), end: r6(n.end + origin - offset), hand: n.hand })),
+      chords: log.chords.map((c) => ({ start: r6(c.start + origin - offset), end: r6(c.end + origin - offset), root: c.root, quality: c.quality })),
       frames,
     },
   };

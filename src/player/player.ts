@@ -54,6 +54,11 @@ export interface PlayerHooks {
   readonly onBeatGrid?: (grid: BeatGrid | null) => void;
   /** Playing/paused, piece, tempo or loop changed (for the transport bar). */
   readonly onState?: () => void;
+  /**
+   * The piece starts at page time `pageTime` (play, or a seek while playing): wire to
+   * SimClient.anchor, so the dance counts its steps from the piece's start (Simulation.anchor).
+   */
+  readonly onAnchor?: (pageTime: number) => void;
 }
 
 export interface PlayerOptions {
@@ -183,6 +188,7 @@ export class Player {
     const t = this.transport;
     if (t === null || t.playing) return;
     t.play(this.cutTime(), this.out);
+    this.anchor();
     this.afterChange();
     this.tick();
   }
@@ -223,8 +229,14 @@ export class Player {
     const t = this.transport;
     if (t === null) return;
     t.seek(pos, this.cutTime(), this.out);
+    this.anchor();
     this.afterChange();
     this.tick();
+  }
+
+  private anchor(): void {
+    const at = this.transport?.startedAt ?? NaN;
+    if (Number.isFinite(at)) this.hooks.onAnchor?.(at);
   }
 
   setRate(rate: number): void {

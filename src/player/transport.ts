@@ -134,6 +134,11 @@ export class Transport {
     return this.playingNow;
   }
 
+  /** Page time the playing path started at (the last play or seek); NaN when paused. */
+  get startedAt(): number {
+    return this.playingNow && this.segs.length > 0 ? this.segs[0].page : NaN;
+  }
+
   get rate(): number {
     return this.rateNow;
   }

@@ -29,6 +29,18 @@ import { DEFAULT_SETTINGS, settleToDamping, stiffnessToCompliance } from './sett
 /** Longest stretch of simulated time one call may catch up; beyond it time is skipped (a stalled tab must not spiral). */
 export const MAX_CATCH_UP_S = 0.25;
 
+/**
+ * The mapping's clock is seconds since the anchor, rounded to 2⁻²⁰ s (about 1 µs): a time
+ * written as page seconds carries rounding that depends on how long the page has been open
+ * (the same note 1000 s into a page differs in its last bits), and the puppet, a chaotic
+ * pendulum, grows such bits into a different dance. Rounded, the same performance gives the
+ * same numbers in every run (docs/mapping.md "Determinism").
+ */
+const TIME_GRAIN = 2 ** 20;
+
+/** Steps that bring a new puppet exactly to rest (it takes fewer than 50; measured). */
+const SETTLE_STEPS = 120;
+
 export function mappingSettingsOf(s: DanceSettings): Partial<MappingSettings> {
   return { split: s.split, followHands: s.followHands, sway: s.sway };
 }
@@ -54,8 +66,12 @@ export class Simulation {
   private settings: DanceSettings;
   private readonly seed: number;
   private readonly record: boolean;
-  /** Simulated time reached, seconds on the page clock. */
-  time: number;
+  /** Page time the step count and the mapping's clock count from (anchor()). */
+  private originTime: number;
+  /** Whole steps since the anchor (negative just after an anchor ahead of the simulation). */
+  private n = 0;
+  /** The mapper is reset when the steps reach the anchor (it was set ahead of them). */
+  private resetAtAnchor = false;
   /** The note-on of each note sounding now (its key held, or let go under the pedal; null: silent), and the pedal's down event while it is down. */
   private readonly held: (NoteOnEvent | null)[] = new Array<NoteOnEvent | null>(128).fill(null);
   private pedal: PedalEvent | null = null;
@@ -73,11 +89,72 @@ export class Simulation {
     this.settings = { ...(options.settings ?? DEFAULT_SETTINGS) };
     this.seed = options.seed ?? 1;
     this.record = options.record ?? false;
-    this.time = options.startTime ?? 0;
+    this.originTime = options.startTime ?? 0;
     this.spec = buildPuppet(this.settings.build);
     this.solver = new Solver(this.spec, solverParamsOf(this.settings));
     this.mapper = this.makeMapper();
-    this.mapper.update(this.time);
+    this.mapper.update(0);
+    this.settleAtRest();
+  }
+
+  /**
+   * A new puppet is built a hair (10⁻⁶ m) off its resting pose and reaches it exactly within
+   * a few dozen steps, after which a step changes nothing. It is stepped there before it is
+   * shown, so every puppet starts from the same numbers: otherwise a puppet that waited half
+   * a second before the music and one that did not would start 10⁻¹⁶ m apart, which the
+   * chaotic swing grows into a different dance within seconds. No time passes.
+   */
+  private settleAtRest(): void {
+    const solver = this.solver;
+    const tops = solver.tops;
+    const src = this.mapper.tops;
+    for (let i = 0; i < STRING_COUNT * 3; i++) tops[i] = src[i];
+    for (let k = 0; k < SETTLE_STEPS; k++) solver.step();
+  }
+
+  /** Simulated time reached, seconds on the page clock: the anchor plus whole steps. */
+  get time(): number {
+    return this.originTime + this.n * this.solver.dt;
+  }
+
+  /** The page time the mapping's clock counts from (its log's times are relative to it). */
+  get origin(): number {
+    return this.originTime;
+  }
+
+  /** Page time `t` on the mapping's clock: seconds since the anchor, rounded (TIME_GRAIN). */
+  private clockOf(t: number): number {
+    return Math.round((t - this.originTime) * TIME_GRAIN) / TIME_GRAIN;
+  }
+
+  /** `ev` as the mapper sees it: its time on the mapping's clock. */
+  private mapped<E extends PerformanceEvent>(ev: E): E {
+    return { ...ev, time: this.clockOf(ev.time) };
+  }
+
+  /**
+   * A piece starts (play, or a seek) at page time `t`: the steps and the mapping's clock count
+   * from there, and the mapping starts afresh at it. So the dance of a piece depends on the
+   * piece and where it starts, not on when: in the worker, whenever the page was opened, and
+   * in the CLI, which starts its clock at 0. The simulation's time moves on to the next step
+   * of the new count (less than one step), never back.
+   */
+  anchor(t: number): void {
+    if (!Number.isFinite(t)) return;
+    const dt = this.solver.dt;
+    const now = this.time;
+    this.n = Math.ceil((now - t) / dt - 1e-9);
+    this.originTime = t;
+    this.mapper.setBeatGrid(this.beatGrid.tempos, this.gridOffset());
+    if (this.n >= 0) {
+      this.mapper.reset(0);
+      this.resetAtAnchor = false;
+    } else this.resetAtAnchor = true;
+  }
+
+  /** The beat grid's offset on the mapping's clock. */
+  private gridOffset(): number {
+    return this.clockOf(this.beatGrid.offset);
   }
 
   private makeMapper(): Mapper {
@@ -95,7 +172,7 @@ export class Simulation {
   /** File playback: the tempo map the head string's beat follows (§4.5); null: estimate it live. */
   setBeatGrid(tempos: readonly { time: number; bpm: number }[] | null, offset: number): void {
     this.beatGrid = { tempos, offset };
-    this.mapper.setBeatGrid(tempos, offset);
+    this.mapper.setBeatGrid(tempos, this.gridOffset());
   }
 
   /** Queue an event; it takes effect when the simulation reaches its time (at once if that has passed). */
@@ -112,7 +189,7 @@ export class Simulation {
   }
 
   private apply(ev: PerformanceEvent): void {
-    this.mapper.handle(ev);
+    this.mapper.handle(this.mapped(ev));
     // The notes sounding now, so a new puppet (a build switch) takes them over: keys held, and
     // keys let go under the pedal, as the mapper keeps them (§4: a sustained note still holds).
     if (ev.kind === 'noteOn') {
@@ -149,26 +226,32 @@ export class Simulation {
   advanceTo(t: number): number {
     const dt = this.solver.dt;
     if (t - this.time > MAX_CATCH_UP_S) {
-      const skip = t - this.time - MAX_CATCH_UP_S;
-      this.skippedTime += skip;
-      this.time += skip;
+      // Whole steps skipped, so the count (and the mapping's clock) stays on its grid.
+      const skip = Math.floor((t - this.time - MAX_CATCH_UP_S) / dt);
+      this.skippedTime += skip * dt;
+      this.n += skip;
     }
-    let n = 0;
+    let taken = 0;
     const solver = this.solver;
-    const mapper = this.mapper;
     const tops = solver.tops;
     while (this.time < t) {
-      const next = this.time + dt;
-      while (this.queue.peekTime() <= next) this.apply(this.queue.shift() as PerformanceEvent);
+      const k = this.n + 1;
+      const next = k * dt; // on the mapping's clock
+      if (this.resetAtAnchor && k >= 0) {
+        this.mapper.reset(0);
+        this.resetAtAnchor = false;
+      }
+      while (this.queue.length > 0 && this.clockOf(this.queue.peekTime()) <= next) this.apply(this.queue.shift() as PerformanceEvent);
+      const mapper = this.mapper;
       mapper.update(next);
       const src = mapper.tops;
       for (let i = 0; i < STRING_COUNT * 3; i++) tops[i] = src[i];
       solver.step();
-      this.time = next;
-      n++;
+      this.n = k;
+      taken++;
     }
-    this.steps += n;
-    return n;
+    this.steps += taken;
+    return taken;
   }
 
   /** Fill a pose frame (layout.ts) with the current state. */
@@ -209,8 +292,9 @@ export class Simulation {
     this.mapper = this.makeMapper();
     // The piece plays on: its beat must not fall back to a live estimate (Player sends the
     // grid only when the tempo or the offset changes).
-    this.mapper.setBeatGrid(this.beatGrid.tempos, this.beatGrid.offset);
-    this.mapper.update(this.time);
+    this.mapper.setBeatGrid(this.beatGrid.tempos, this.gridOffset());
+    this.mapper.update(this.n * this.solver.dt);
+    this.settleAtRest();
   }
 
   /**
@@ -223,7 +307,7 @@ export class Simulation {
     const held: NoteOnEvent[] = [];
     for (const e of this.held) if (e !== null) held.push(e);
     held.sort((a, b) => a.time - b.time);
-    const t = this.time;
+    const t = this.n * this.solver.dt; // now, on the mapping's clock
     if (this.pedal !== null) this.mapper.handle({ ...this.pedal, time: t });
     for (const e of held) this.mapper.handle({ ...e, time: t });
     // Keys already let go under the pedal: released again, so the pedal holds them as before.
@@ -238,7 +322,7 @@ export class Simulation {
     this.sustained.fill(0);
     this.pedal = null;
     this.queue.dropAfter(time);
-    this.mapper.reset(this.time);
+    this.mapper.reset(this.n * this.solver.dt);
   }
 
   nudge(body: number, point: ArrayLike<number>, impulse: ArrayLike<number>): void {

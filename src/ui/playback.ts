@@ -70,6 +70,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     onRetract: (t) => sim?.flush(t),
     onHeard: (ev) => inputs.piano.showEvent(ev),
     onBeatGrid: (g) => sim?.setBeatGrid(g?.tempos ?? null, g?.offset ?? 0),
+    onAnchor: (t) => sim?.anchor(t),
     onState: () => ui.update(),
   });
   const ui = createTransportUI(app.bar.fileSlot, player);

@@ -134,6 +134,12 @@ export class SimClient {
     this.send({ type: 'flush', time });
   }
 
+  /** A piece starts at page time `time`: the dance counts from there (Simulation.anchor). */
+  anchor(time: number): void {
+    this.flushBatch(); // in order with the piece's first events
+    this.send({ type: 'anchor', time });
+  }
+
   injectFault(kind: 'exception' | 'nonFinite'): void {
     this.send({ type: 'injectFault', kind });
   }

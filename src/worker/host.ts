@@ -106,6 +106,9 @@ export class WorkerHost {
       case 'flush':
         this.sim?.flush(msg.time);
         return;
+      case 'anchor':
+        this.sim?.anchor(msg.time);
+        return;
       case 'returnPose':
         if (msg.buffer.byteLength === POSE_LENGTH * 8 && this.free.length < POSE_POOL_SIZE) {
           this.free.push(new Float64Array(msg.buffer));

@@ -29,6 +29,8 @@ export type ToWorker =
   | { readonly type: 'beatGrid'; readonly tempos: readonly TempoPoint[] | null; readonly offset: number }
   /** Drop queued events later than `time` (a seek or a new piece) and release every string. */
   | { readonly type: 'flush'; readonly time: number }
+  /** A piece starts at page time `time` (play, seek): the dance's steps count from there. */
+  | { readonly type: 'anchor'; readonly time: number }
   /** A pose buffer the page has finished drawing, given back for reuse. */
   | { readonly type: 'returnPose'; readonly buffer: ArrayBuffer }
   /** Diagnostics: make the worker fail so the recovery path can be seen and tested. */
@@ -52,7 +54,7 @@ export type FromWorker =
   | { readonly type: 'stats'; readonly stats: WorkerStats };
 
 export const MESSAGE_TYPES_TO_WORKER: readonly ToWorker['type'][] = [
-  'init', 'events', 'settings', 'build', 'nudge', 'beatGrid', 'flush', 'returnPose', 'injectFault',
+  'init', 'events', 'settings', 'build', 'nudge', 'beatGrid', 'flush', 'anchor', 'returnPose', 'injectFault',
 ];
 
 /** Whether `v` names a message type the worker knows (its payload is checked by readToWorker). */
@@ -142,6 +144,7 @@ export function readToWorker(v: unknown): ToWorker | null {
       return ok ? v : null;
     }
     case 'flush':
+    case 'anchor':
       return finite(m.time) ? v : null;
     case 'returnPose':
       return m.buffer instanceof ArrayBuffer ? v : null;

@@ -118,6 +118,7 @@ describe('WorkerHost (the worker behind its typed protocol)', () => {
       { type: 'beatGrid', tempos: null, offset: NaN },
       { type: 'beatGrid', tempos: [{ time: 0, bpm: 0 }], offset: 0 },
       { type: 'flush', time: NaN },
+      { type: 'anchor', time: NaN },
       { type: 'settings', settings: null },
       { type: 'init', pageTimeOrigin: NaN, settings: DEFAULT_SETTINGS, seed: 1 },
     ]) w.host.handleMessage(bad);
@@ -164,6 +165,16 @@ describe('WorkerHost (the worker behind its typed protocol)', () => {
     const loudest = facingAfter(127);
     expect(Math.abs(loudest), 'the chord turned the puppet').toBeGreaterThan(0.1);
     expect(facingAfter(Infinity)).toBe(loudest);
+  });
+
+  it('counts the dance from the piece\'s start when the page says a piece starts (anchor)', () => {
+    const w = fakeWorld();
+    w.host.handleMessage(init);
+    w.advance(0.5);
+    w.host.handleMessage({ type: 'anchor', time: 10.6 });
+    const sim = w.host.simulation!;
+    expect(sim.origin).toBe(10.6);
+    expect(sim.time, 'time never goes back: it moves to the next step of the new count').toBeGreaterThanOrEqual(10.5);
   });
 
   it('rebuilds with 14 bodies on a build switch', () => {
