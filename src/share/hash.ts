@@ -10,6 +10,7 @@ import { clampCamera, DEFAULT_VIEW, type CameraState } from '../render/framing.t
 import { MAX_RATE, MIN_RATE } from '../player/transport.ts';
 import { DEFAULT_SETTINGS, sanitizeSettings, SPLIT_MAX, SPLIT_MIN, type DanceSettings } from '../sim/settings.ts';
 import { base64urlLength, decodeBase64url, encodeBase64url } from './base64url.ts';
+import { crc32Hex } from './crc32.ts';
 import { deflateRaw, inflateRawCapped } from './deflate.ts';
 import { checkPieceUrl } from './pieceUrl.ts';
 import { cleanName, sizeText } from './text.ts';
@@ -123,6 +124,7 @@ const KEY = {
   layout: 'layout',
   tempo: 'tempo',
   loop: 'loop',
+  check: 'mc',
   name: 'n',
   url: 'u',
   midi: 'm',
@@ -280,6 +282,8 @@ export async function encodeShareHash(state: ShareState, options: EncodeOptions 
         if (!checked.ok) return { ok: false, message: `${checked.message} The link cannot name it.` };
         byUrl = checked.url.href;
       }
+      // The embedded piece's check, before the name: a link cut short keeps it.
+      if (midi !== undefined && piece.kind === 'embedded') parts.push([KEY.check, crc32Hex(piece.bytes)]);
       if (name !== '') parts.push([KEY.name, name]);
       if (midi !== undefined) parts.push([KEY.midi, midi]);
       else if (byUrl !== undefined) parts.push([KEY.url, byUrl]);
@@ -428,8 +432,12 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
   if (midi !== null) {
     if (url !== null) messages.push('The link holds both a piece and an address for one; the piece in the link is used.');
     const got = await readEmbedded(midi);
+    const check = params.get(KEY.check);
     if (typeof got === 'string') messages.push(got);
-    else state.piece = { kind: 'embedded', bytes: got, name };
+    else if (check !== null && check.toLowerCase() !== crc32Hex(got)) {
+      // Links made before the check have none, and open as before.
+      messages.push('The piece in the link was changed on the way (it does not match the check the link carries), so it was not loaded.');
+    } else state.piece = { kind: 'embedded', bytes: got, name };
   } else if (url !== null) {
     const checked = checkPieceUrl(url);
     if (!checked.ok) messages.push(`${checked.message} The piece was not loaded.`);

@@ -10,7 +10,7 @@ import { encodeBase64url } from '../../../src/share/base64url.ts';
 import { decodeShareHash, encodeShareHash } from '../../../src/share/hash.ts';
 import { expectValidState, int, pick, randomState } from './helpers.ts';
 
-const KEYS = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'layout', 'tempo', 'loop', 'n', 'u', 'm', 'x', '', '%', 'constructor', '__proto__'];
+const KEYS = ['v', 'b', 'sp', 'fh', 'st', 'sw', 'cam', 't', 'lesson', 'mode', 'layout', 'tempo', 'loop', 'mc', 'n', 'u', 'm', 'x', '', '%', 'constructor', '__proto__'];
 /** Longest a decode may take (ms), a bomb included, on a loaded two-core machine. */
 const MAX_DECODE_MS = 3000;
 
@@ -54,7 +54,7 @@ function mutate(rng: Rng, hash: string, values: readonly string[], bomb: string)
         h = h.slice(0, at) + h.slice(at, at + int(rng, 1, 300)) + h.slice(at);
         break;
       case 6: // a value replaced
-        h = h.replace(new RegExp(`([#&]${pick(rng, KEYS.slice(0, 16))}=)[^&]*`), `$1${pick(rng, values)}`);
+        h = h.replace(new RegExp(`([#&]${pick(rng, KEYS.slice(0, 17))}=)[^&]*`), `$1${pick(rng, values)}`);
         break;
       case 7: // noise
         h = h.slice(0, at) + String.fromCharCode(...Array.from({ length: int(rng, 1, 30) }, () => int(rng, 0, 0xffff))) + h.slice(at);

@@ -4,7 +4,7 @@
  * app with safe defaults and one plain-text message per bad part.
  */
 import { readFileSync } from 'node:fs';
-import { deflateRawSync } from 'node:zlib';
+import { crc32 as zlibCrc32, deflateRawSync } from 'node:zlib';
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../../src/mapping/rng.ts';
 import { MAX_RATE, MIN_RATE } from '../../../src/player/transport.ts';
@@ -268,6 +268,27 @@ describe('hostile and broken links open with safe defaults and one message per b
     const slow = await decodeShareHash('#tempo=0.01');
     expect(slow.state.tempo).toBe(MIN_RATE);
     expect(slow.messages).toHaveLength(1);
+  });
+
+  it('checks an embedded piece: no character changed inside it opens a damaged piece, and older links without the check still open', async () => {
+    const hash = await encoded({ ...LESSON, piece: { kind: 'embedded', bytes: DEMO, name: 'Demo' } });
+    const params = new URLSearchParams(hash.slice(1));
+    expect(params.get('mc'), 'the CRC-32 zip uses, of the MIDI bytes').toBe(zlibCrc32(DEMO).toString(16).padStart(8, '0'));
+    expect(hash, 'before the name, so a cut link keeps it').toMatch(/&mc=[0-9a-f]{8}&n=Demo&m=/);
+    const m = params.get('m')!;
+    const at = hash.indexOf('&m=') + 3;
+    const rng = new Rng(11);
+    for (let k = 0; k < 40; k++) {
+      const i = at + Math.floor(rng.next() * m.length);
+      const swap = hash[i] === 'A' ? 'B' : 'A';
+      const r = await decodeShareHash(hash.slice(0, i) + swap + hash.slice(i + 1));
+      expect(r.state.piece, `character ${i - at} of the piece changed`).toBeUndefined();
+      expect(r.pieceLost).toBe(true);
+      expect(r.messages.some((x) => /damaged|changed on the way/.test(x))).toBe(true);
+    }
+    const old = await decodeShareHash(hash.replace(/&mc=[0-9a-f]{8}/, ''));
+    expect(old.messages).toEqual([]);
+    expect(sameBytes((old.state.piece as { bytes: Uint8Array }).bytes, DEMO)).toBe(true);
   });
 
   it('carries the lesson layout (the teacher as a ghost), and reads an unknown one as beside', async () => {
