@@ -48,10 +48,17 @@ const record = new RecordUI(
   panels,
 );
 
+// Whether what the page shows came from a link: Back to the plain address then reopens it plain.
+let linked = false;
 function fromLink(hash: string, first: boolean): void {
   void share.apply(hash).then(
     (found) => {
-      if (!found && first) void playback.playDemo();
+      if (found) linked = true;
+      else if (first) void playback.playDemo();
+      else if (linked) {
+        linked = false;
+        void share.plain(prefs.prefs.settings);
+      }
     },
     () => {
       if (first) void playback.playDemo();

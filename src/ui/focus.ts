@@ -68,3 +68,17 @@ function pressesLikeAButton(e: HTMLElement): boolean {
   if (e instanceof HTMLButtonElement || e.tagName === 'SUMMARY') return true;
   return e instanceof HTMLInputElement && (e.type === 'checkbox' || e.type === 'radio');
 }
+
+/**
+ * Escape inside `panel` closes it (`close`) and gives the focus back to `opener`, the button
+ * that opened it: a keyboard user's way out of the lesson or the share panel.
+ */
+export function closeOnEscape(panel: HTMLElement, close: () => void, opener: HTMLElement): void {
+  panel.addEventListener('keydown', (e) => {
+    if (e.key !== 'Escape' || panel.hidden) return;
+    e.preventDefault();
+    e.stopPropagation();
+    close();
+    opener.focus();
+  });
+}

@@ -23,6 +23,7 @@ import { fromHere, handOf, startingPoint } from '../player/piece.ts';
 import type { GhostMode } from '../render/stage.ts';
 import { DANCE_SEED } from '../sim/settings.ts';
 import type { App } from './app.ts';
+import { closeOnEscape } from './focus.ts';
 import type { LoadedPiece, Playback } from './playback.ts';
 import { SimClient } from './simclient.ts';
 
@@ -195,6 +196,7 @@ export class LessonView {
     restart.addEventListener('click', () => this.restart());
     const close = el('button', { type: 'button', class: 'panel-close', 'aria-label': 'Close the lesson' }, '×');
     close.addEventListener('click', () => this.close());
+    closeOnEscape(this.panel, () => this.close(), this.button);
     const controls = el('div', { class: 'lesson-controls' });
     controls.append(this.modeSelect, this.layoutSelect, restart);
     const head = el('div', { class: 'lesson-head' });

@@ -8,7 +8,9 @@
  */
 import { fromHere, startingPoint } from '../player/piece.ts';
 import { cleanName, decodeShareHash, encodeShareHash, fetchPiece, shareUrl, type LessonLayout, type LessonMode, type SharedPiece, type ShareState } from '../share/index.ts';
+import type { DanceSettings } from '../sim/settings.ts';
 import type { App } from './app.ts';
+import { closeOnEscape } from './focus.ts';
 import type { LoadedPiece, Playback } from './playback.ts';
 
 /** What the share UI needs of the lesson view (kept an interface so either can be built first). */
@@ -76,6 +78,7 @@ export class ShareUI {
     row.append(label, this.field, this.copyBtn, close);
     this.panel.append(row);
     panelHost.append(this.panel);
+    closeOnEscape(this.panel, () => (this.panel.hidden = true), this.button);
 
     this.progress = el('div', { class: 'share-progress', role: 'status' });
     this.progress.hidden = true;
@@ -248,6 +251,25 @@ export class ShareUI {
       void playback.playDemo();
     }
     return true;
+  }
+
+  /**
+   * The page's own address again after a link (Back past it, or the hash cleared): the page
+   * as it opens without a link, with the user's `settings`, the usual view, ×1, no loop, no
+   * lesson, the demo. Keeping the link's piece and settings left the page unlike its address
+   * (a reload of it gave the demo).
+   */
+  async plain(settings: DanceSettings): Promise<void> {
+    const { app, playback, lesson } = this.ctx;
+    const call = ++this.applying;
+    this.showProgress(null);
+    app.changeSettings(settings);
+    app.resetCamera();
+    lesson.close();
+    const isDemo = await playback.playDemo(true);
+    if (call !== this.applying || !isDemo) return;
+    playback.player.setRate(1);
+    playback.player.setLoop(null);
   }
 
   /** Start, tempo and view once the piece is in the player. */

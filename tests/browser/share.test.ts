@@ -220,6 +220,11 @@ describe('share links (issue 5)', () => {
     await page.locator('.share-button').click();
     await waitFor(page, () => (document.querySelector('.share-link') as HTMLInputElement | null)?.value.includes('loop=') === true, 20_000, 'the link with its loop');
     expect(await page.locator('.share-link').inputValue()).toContain('&tempo=0.75&loop=2,6');
+    // Escape in the panel closes it and gives the focus back to Share.
+    await page.locator('.share-link').focus();
+    await page.keyboard.press('Escape');
+    expect(await page.locator('.share-panel').isVisible()).toBe(false);
+    expect(await page.evaluate(() => document.activeElement?.className)).toBe('share-button');
 
     const plain = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 0, lesson: false, piece: { kind: 'embedded', bytes: scale(), name: 'plain.mid' } });
     if (!plain.ok) throw new Error(plain.message);
@@ -229,6 +234,24 @@ describe('share links (issue 5)', () => {
     expect(b.rate, 'as in a fresh browser: ×1').toBe(1);
     expect(b.loop, 'and no loop').toBeNull();
     expect(b.camera!.azimuth, 'and the usual view, not the last link’s').toBeCloseTo(DEFAULT_VIEW.azimuth, 3);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('Back from a link to the plain address opens the page as that address does: the demo, ×1, the user’s own settings', async () => {
+    type More = { rate(): number; settings(): { build: string } };
+    const { page, context, errors } = await openApp(h);
+    await waitFor(page, () => window.__ayatsuri?.playing() === true, 60_000, 'demo playing');
+    const link = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS, build: 'male' }, start: 0, lesson: false, tempo: 0.75, piece: { kind: 'embedded', bytes: scale(), name: 'etude.mid' } });
+    if (!link.ok) throw new Error(link.message);
+    await page.evaluate((hash) => (location.hash = hash), link.hash);
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'etude.mid' && window.__ayatsuri.bodyCount() === 14, 30_000, 'the link’s piece on the male puppet');
+    await page.goBack();
+    await waitFor(page, () => /demo/i.test(window.__ayatsuri.piece()?.name ?? '') && window.__ayatsuri.bodyCount() === 12, 30_000, 'the demo on the user’s puppet again');
+    expect(await page.evaluate(() => location.hash)).toBe('');
+    expect(await page.evaluate(() => (window.__ayatsuri as unknown as More).rate())).toBe(1);
+    expect(await page.evaluate(() => (window.__ayatsuri as unknown as More).settings().build)).toBe('female');
+    await waitFor(page, () => window.__ayatsuri.playing(), 10_000, 'the demo dancing');
     expect(errors).toEqual([]);
     await context.close();
   });
