@@ -70,11 +70,20 @@ export class ControlBar {
     this.follow = el('input', { id: 'set-follow', type: 'checkbox' });
     this.follow.addEventListener('change', () => handlers.onChange({ followHands: this.follow.checked }));
     this.stiffness = el('input', { id: 'set-stiffness', type: 'range', min: '0', max: '1', step: '0.05' });
-    this.stiffness.addEventListener('input', () => handlers.onChange({ stiffness: Number(this.stiffness.value) }));
+    this.stiffness.addEventListener('input', () => {
+      percentText(this.stiffness);
+      handlers.onChange({ stiffness: Number(this.stiffness.value) });
+    });
     this.settle = el('input', { id: 'set-settle', type: 'range', min: '0', max: '1', step: '0.05', title: 'Left: the puppet swings on after each move. Right: it comes to rest at once.' });
-    this.settle.addEventListener('input', () => handlers.onChange({ settle: Number(this.settle.value) }));
+    this.settle.addEventListener('input', () => {
+      percentText(this.settle);
+      handlers.onChange({ settle: Number(this.settle.value) });
+    });
     this.sway = el('input', { id: 'set-sway', type: 'range', min: '0', max: '1', step: '0.05' });
-    this.sway.addEventListener('input', () => handlers.onChange({ sway: Number(this.sway.value) }));
+    this.sway.addEventListener('input', () => {
+      percentText(this.sway);
+      handlers.onChange({ sway: Number(this.sway.value) });
+    });
 
     const row = (label: string, forId: string, ...controls: HTMLElement[]): HTMLElement => {
       const r = el('div', { class: 'row' });
@@ -165,5 +174,11 @@ export class ControlBar {
     this.stiffness.value = String(s.stiffness);
     this.settle.value = String(s.settle);
     this.sway.value = String(s.sway);
+    for (const r of [this.stiffness, this.settle, this.sway]) percentText(r);
   }
+}
+
+/** A 0–1 slider is read as "70 %", not "0.7". */
+function percentText(range: HTMLInputElement): void {
+  range.setAttribute('aria-valuetext', `${Math.round(Number(range.value) * 100)} %`);
 }

@@ -312,6 +312,9 @@ describe('live play moves the puppet (issue 3)', () => {
     await page.keyboard.press('Backquote');
     expect(await page.locator('#toggle-stats').getAttribute('aria-pressed'), 'the ` key too').toBe('false');
     await page.locator('#set-stiffness').focus();
+    await page.keyboard.press('ArrowRight');
+    const stiff = await page.locator('#set-stiffness').inputValue();
+    expect(await page.locator('#set-stiffness').getAttribute('aria-valuetext'), 'a 0–1 slider reads as a percentage').toBe(`${Math.round(Number(stiff) * 100)} %`);
     await page.keyboard.press('Escape');
     expect(await open(), 'Escape closed Settings').toBe(false);
     expect(await page.evaluate(() => document.activeElement?.tagName)).toBe('SUMMARY');
