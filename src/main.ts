@@ -48,17 +48,13 @@ const record = new RecordUI(
   panels,
 );
 
-// Whether what the page shows came from a link: Back to the plain address then reopens it plain.
-let linked = false;
 function fromLink(hash: string, first: boolean): void {
   void share.apply(hash).then(
     (found) => {
-      if (found) linked = true;
-      else if (first) void playback.playDemo();
-      else if (linked) {
-        linked = false;
-        void share.plain(prefs.prefs.settings);
-      }
+      if (found) return;
+      if (first) void playback.playDemo();
+      // Back past a link (even one whose piece still downloads): the page as its address opens.
+      else if (share.linked) void share.plain(prefs.prefs.settings);
     },
     () => {
       if (first) void playback.playDemo();

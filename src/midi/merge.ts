@@ -26,8 +26,16 @@ export class DeviceHold {
 export class InputMerge {
   /** Per pitch: how many devices hold it. */
   private readonly owners = new Uint16Array(NOTES);
+  /**
+   * Per pitch: the channels its note-ons went out on (a bit each). The last release ends it on
+   * each of them: the recorder and the sound know a note by channel and pitch, and a layer on
+   * two channels (or two keyboards on two) would otherwise keep one sounding to the take's end.
+   */
+  private readonly channels = new Uint16Array(NOTES);
   /** Devices holding a pedal down. */
   private pedalOwners = 0;
+  /** Channels a pedal-down went out on. */
+  private pedalChannels = 0;
 
   constructor(private readonly emit: EmitEvent) {}
 
@@ -46,6 +54,7 @@ export class InputMerge {
           if (d.keys[n] === 0) this.owners[n]++;
           d.keys[n]++;
         }
+        this.channels[n] |= 1 << e.channel;
         this.emit(e); // a strike on a key another keyboard holds is a new strike
         return;
       }
@@ -57,7 +66,7 @@ export class InputMerge {
         d.keys[n]--;
         if (d.keys[n] > 0) return;
         this.owners[n]--;
-        if (this.owners[n] === 0) this.emit(e);
+        if (this.owners[n] === 0) this.endKey(n, e);
         return;
       }
       case 'pedal': {
@@ -67,8 +76,16 @@ export class InputMerge {
         const is = d.pedals !== 0;
         if (is && !was) this.pedalOwners++;
         else if (!is && was) this.pedalOwners--;
-        // Down passes at once; up only from the last device holding one.
-        if (e.down || this.pedalOwners === 0) this.emit(e);
+        // Down passes at once; up only from the last device holding one, on every channel used.
+        if (e.down) {
+          this.pedalChannels |= bit;
+          this.emit(e);
+        } else if (this.pedalOwners === 0) {
+          const others = this.pedalChannels & ~bit;
+          this.pedalChannels = 0;
+          this.emit(e);
+          for (let c = 0; c < 16; c++) if ((others & (1 << c)) !== 0) this.emit({ kind: 'pedal', time: e.time, down: false, channel: c, source: e.source });
+        }
         return;
       }
       case 'allNotesOff': {
@@ -80,9 +97,13 @@ export class InputMerge {
           if (d.keys[n] === 0) continue;
           d.keys[n] = 0;
           this.owners[n]--;
-          if (others && this.owners[n] === 0) this.emit(noteOff(e.time, n, e.source));
+          if (others && this.owners[n] === 0) this.endKey(n, null, e.time);
+          else if (this.owners[n] === 0) this.channels[n] = 0;
         }
-        if (!others) this.emit(e);
+        if (!others) {
+          this.pedalChannels = 0;
+          this.emit(e);
+        }
         return;
       }
       default: {
@@ -90,5 +111,16 @@ export class InputMerge {
         return _exhaustive;
       }
     }
+  }
+
+  /** The key's last holder let go: `off` (if any) goes out, then a note-off on each other channel it sounds on. */
+  private endKey(n: number, off: PerformanceEvent | null, time = off?.time ?? 0): void {
+    let rest = this.channels[n];
+    this.channels[n] = 0;
+    if (off !== null && off.kind === 'noteOff') {
+      this.emit(off);
+      rest &= ~(1 << off.channel);
+    }
+    for (let c = 0; c < 16; c++) if ((rest & (1 << c)) !== 0) this.emit(noteOff(time, n, 'midi', c));
   }
 }

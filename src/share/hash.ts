@@ -448,7 +448,8 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
     // (The message does not echo the name: no text from a link reaches a message.)
     messages.push('The link names a piece but does not hold it: it was probably cut short when it was copied, so the piece was not loaded.');
   }
-  const pieceLost = (midi !== null || url !== null || name !== '') && state.piece === undefined;
+  // The check, like the name, is written before the piece: a link cut after it lost its piece.
+  const pieceLost = (midi !== null || url !== null || name !== '' || params.get(KEY.check) !== null) && state.piece === undefined;
   return { state, messages, found, pieceLost };
 }
 

@@ -147,9 +147,19 @@ export class Simulation {
     this.originTime = t;
     this.mapper.setBeatGrid(this.beatGrid.tempos, this.gridOffset());
     if (this.n >= 0) {
-      this.mapper.reset(0);
+      this.startAfresh();
       this.resetAtAnchor = false;
     } else this.resetAtAnchor = true;
+  }
+
+  /**
+   * The mapping afresh at the anchor, but for what is held now: a live key held down when Play
+   * is pressed, or struck in the moment between a seek and the piece's start, stays held in
+   * the dance (the piece's own notes were let go by the flush before).
+   */
+  private startAfresh(): void {
+    this.mapper.reset(0);
+    this.replayHeld();
   }
 
   /** The beat grid's offset on the mapping's clock. */
@@ -238,7 +248,7 @@ export class Simulation {
       const k = this.n + 1;
       const next = k * dt; // on the mapping's clock
       if (this.resetAtAnchor && k >= 0) {
-        this.mapper.reset(0);
+        this.startAfresh();
         this.resetAtAnchor = false;
       }
       while (this.queue.length > 0 && this.clockOf(this.queue.peekTime()) <= next) this.apply(this.queue.shift() as PerformanceEvent);

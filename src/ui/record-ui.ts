@@ -239,11 +239,10 @@ export class RecordUI {
   private playBack(): void {
     if (this.bytes === null) return;
     this.sound.request();
-    if (this.playback.openBytes(this.bytes, this.takeName, true, { kind: 'take' })) {
-      this.playback.player.repeat = false;
-      // A take sounds as it was played, not at the tempo the piece was practised at.
-      this.playback.player.setRate(1);
-    }
+    // A take sounds as it was played, not at the tempo the piece was practised at: ×1 before it
+    // is loaded (which keeps the rate), so its first notes are not scheduled at the old one.
+    this.playback.player.setRate(1);
+    if (this.playback.openBytes(this.bytes, this.takeName, true, { kind: 'take' })) this.playback.player.repeat = false;
   }
 
   private async shareTake(): Promise<void> {

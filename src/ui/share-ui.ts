@@ -57,6 +57,11 @@ export class ShareUI {
   private busy = false;
   /** Counts apply() calls: a link opened while an earlier one still loads wins over it. */
   private applying = 0;
+  /**
+   * What the page shows came from a link (set as soon as one is read, before its piece comes):
+   * the plain address again then reopens the page plain (main.ts).
+   */
+  linked = false;
 
   constructor(private readonly ctx: ShareContext, barSlot: HTMLElement, panelHost: HTMLElement) {
     this.button = el('button', { type: 'button', class: 'share-button', title: 'Make a link to this piece, these settings and this view' }, 'Share');
@@ -180,6 +185,7 @@ export class ShareUI {
     const r = await decodeShareHash(hash);
     if (!r.found) return false;
     if (call !== this.applying) return true; // a newer link came while this one was read
+    this.linked = true;
     // A link opened in the same tab over the user's own piece keeps that piece when its own fails.
     const before = playback.current();
     // (A paused piece is kept, not "plays on": the words playback uses for a failed file.)
@@ -261,15 +267,17 @@ export class ShareUI {
    */
   async plain(settings: DanceSettings): Promise<void> {
     const { app, playback, lesson } = this.ctx;
-    const call = ++this.applying;
+    ++this.applying; // an older link still downloading gives way
+    this.linked = false;
     this.showProgress(null);
     app.changeSettings(settings);
     app.resetCamera();
     lesson.close();
-    const isDemo = await playback.playDemo(true);
-    if (call !== this.applying || !isDemo) return;
+    // ×1 before the demo is loaded, which keeps the rate: set after, its first notes were
+    // already scheduled at the old one. (A new piece has no loop.)
     playback.player.setRate(1);
-    playback.player.setLoop(null);
+    playback.player.setLoop(null); // the demo already loaded keeps its transport
+    await playback.playDemo(true);
   }
 
   /** Start, tempo and view once the piece is in the player. */

@@ -252,7 +252,21 @@ describe('share links (issue 5)', () => {
     expect(await page.evaluate(() => (window.__ayatsuri as unknown as More).rate())).toBe(1);
     expect(await page.evaluate(() => (window.__ayatsuri as unknown as More).settings().build)).toBe('female');
     await waitFor(page, () => window.__ayatsuri.playing(), 10_000, 'the demo dancing');
-    expect(errors).toEqual([]);
+    // Back while a link's piece still downloads: the plain page too, and the late piece does not land.
+    let release: () => void = () => {};
+    const held = new Promise<void>((r) => (release = r));
+    await context.route(`https://${HOST}/**`, async (route) => {
+      await held;
+      await route.fulfill({ status: 200, headers: { 'access-control-allow-origin': '*', 'content-type': 'audio/midi' }, body: Buffer.from(scale()) });
+    });
+    await page.evaluate((hash) => (location.hash = hash), `#v=1&b=male&t=0&u=https://${HOST}/music/slow.mid`);
+    await waitFor(page, () => window.__ayatsuri.bodyCount() === 14, 30_000, 'the link’s male build, its piece still coming');
+    await page.goBack();
+    await waitFor(page, () => window.__ayatsuri.bodyCount() === 12, 30_000, 'the user’s puppet again, before the piece came');
+    release();
+    await page.waitForTimeout(2000);
+    expect((await page.evaluate(() => window.__ayatsuri.piece()))?.name, 'the late download does not replace the demo').toMatch(/demo/i);
+    expect(errors.filter((e) => !/Failed to load resource/.test(e))).toEqual([]);
     await context.close();
   });
 

@@ -305,6 +305,22 @@ describe('MidiInput: two keyboards played at once', () => {
     expect(said(r.events).at(-1)).toBe('allNotesOff');
   });
 
+  it('a key layered on two channels, or a pedal on two, is released on each of them (the take keeps them apart)', async () => {
+    const r = await two();
+    r.a.send([0x90, 65, 100], 1001);
+    r.a.send([0x91, 65, 100], 1002);
+    r.a.send([0xb0, 64, 127], 1003);
+    r.a.send([0xb1, 64, 127], 1004);
+    r.events.length = 0;
+    r.a.send([0x80, 65, 64], 1100);
+    r.a.send([0xb0, 64, 0], 1101);
+    expect(said(r.events), 'still held on channel 2').toEqual([]);
+    r.a.send([0x81, 65, 64], 1200);
+    r.a.send([0xb1, 64, 0], 1201);
+    const ends = r.events.map((e) => `${said([e])[0]} ch${'channel' in e ? e.channel : '-'}`);
+    expect(ends.sort()).toEqual(['noteOff 65 ch0', 'noteOff 65 ch1', 'pedal up ch0', 'pedal up ch1']);
+  });
+
   it('lifts the pedal when the last keyboard holding it lifts it', async () => {
     const r = await two();
     r.a.send([0xb0, 64, 127], 1001);

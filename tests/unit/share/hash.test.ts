@@ -286,6 +286,9 @@ describe('hostile and broken links open with safe defaults and one message per b
       expect(r.pieceLost).toBe(true);
       expect(r.messages.some((x) => /damaged|changed on the way/.test(x))).toBe(true);
     }
+    // Cut right after the check: the piece is lost, not a link to the demo.
+    const cut = await decodeShareHash(hash.slice(0, hash.indexOf('&n=')));
+    expect(cut.pieceLost, 'a link cut after its check lost its piece').toBe(true);
     const old = await decodeShareHash(hash.replace(/&mc=[0-9a-f]{8}/, ''));
     expect(old.messages).toEqual([]);
     expect(sameBytes((old.state.piece as { bytes: Uint8Array }).bytes, DEMO)).toBe(true);

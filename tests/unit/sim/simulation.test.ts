@@ -221,6 +221,18 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(sim.mapper.beatPeriod, 'the new puppet dances to the same 90 bpm').toBeCloseTo(60 / 90, 9);
   });
 
+  it('keeps a live key held down through the start of a piece (the anchor), whether the start is ahead or past', () => {
+    for (const ahead of [0.05, -0.02]) {
+      const sim = new Simulation({ startTime: 0 });
+      advanceInSteps(sim, 0.5);
+      sim.push(noteOn(sim.time, 84, 100, 'midi'));
+      advanceInSteps(sim, sim.time + 0.1);
+      sim.anchor(sim.time + ahead);
+      advanceInSteps(sim, sim.time + 0.5);
+      expect(sim.mapper.debugCounts().sounding, `start ${ahead > 0 ? 'ahead' : 'past'}: the key is still down`).toBe(1);
+    }
+  });
+
   it('switches build to 14 bodies and back, keeping time', () => {
     const sim = new Simulation();
     sim.advanceTo(1);
