@@ -257,7 +257,15 @@ describe('live play moves the puppet (issue 3)', () => {
     expect(rowHeights.length).toBe(2);
     expect(Math.abs(rowHeights[0] - rowHeights[1]), 'rows of equal height, as the hit test assumes').toBeLessThan(1);
     // The split (C4 by default, §4.1.2) falls between the rows: its marker stands at the left
-    // edge of the upper row, its tag turned inward.
+    // edge of the upper row, its tag turned inward. (With Follow the hands off: followed, the
+    // marker moves with the demo's last notes before the pause, as it should, and the place
+    // checked here would depend on where the pause fell.)
+    await page.locator('#bar .bar-more').click();
+    await page.locator('#bar .settings summary').click();
+    await page.locator('#set-follow').setChecked(false);
+    await page.locator('#bar .settings summary').click();
+    await page.locator('#bar .bar-more').click();
+    await page.waitForFunction(() => document.querySelector<HTMLElement>('.ay-piano-split')?.style.left === '0%', undefined, { timeout: 5_000 }).catch(() => {});
     const split = await page.evaluate(() => {
       const m = document.querySelector<HTMLElement>('.ay-piano-split')!;
       return { hidden: m.hidden, inUpperRow: m.parentElement === document.querySelector('.ay-piano-row'), left: m.style.left, atStart: m.classList.contains('at-row-start') };
