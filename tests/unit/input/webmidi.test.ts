@@ -209,16 +209,18 @@ describe('MidiInput: devices', () => {
   });
 });
 
+/** Connected, with two keyboards plugged in: "Piano" (a) and "Pads" (b). */
+async function two(): Promise<ReturnType<typeof rig> & { a: FakePort; b: FakePort }> {
+  const r = rig();
+  const a = new FakePort('a', 'Piano');
+  const b = new FakePort('b', 'Pads');
+  r.access.inputs.set('a', a);
+  r.access.inputs.set('b', b);
+  await r.midi.connect();
+  return { ...r, a, b };
+}
+
 describe('MidiInput: selecting an input', () => {
-  async function two(): Promise<ReturnType<typeof rig> & { a: FakePort; b: FakePort }> {
-    const r = rig();
-    const a = new FakePort('a', 'Piano');
-    const b = new FakePort('b', 'Pads');
-    r.access.inputs.set('a', a);
-    r.access.inputs.set('b', b);
-    await r.midi.connect();
-    return { ...r, a, b };
-  }
 
   it('listens to all inputs by default and to one when selected', async () => {
     const r = await two();
@@ -259,15 +261,6 @@ describe('MidiInput: selecting an input', () => {
 });
 
 describe('MidiInput: two keyboards played at once', () => {
-  async function two(): Promise<ReturnType<typeof rig> & { a: FakePort; b: FakePort }> {
-    const r = rig();
-    const a = new FakePort('a', 'Piano');
-    const b = new FakePort('b', 'Teacher Piano');
-    r.access.inputs.set('a', a);
-    r.access.inputs.set('b', b);
-    await r.midi.connect();
-    return { ...r, a, b };
-  }
   const said = (events: PerformanceEvent[]) =>
     events.map((e) => (e.kind === 'noteOn' || e.kind === 'noteOff' ? `${e.kind} ${e.note}` : e.kind === 'pedal' ? `pedal ${e.down ? 'down' : 'up'}` : e.kind));
 
