@@ -64,26 +64,16 @@ export class ControlBar {
     this.splitLabel = el('output', { for: 'set-split' });
     this.split.addEventListener('input', () => {
       this.splitLabel.textContent = noteName(Number(this.split.value));
-      this.split.setAttribute('aria-valuetext', noteName(Number(this.split.value)));
       handlers.onChange({ split: Number(this.split.value) });
     });
     this.follow = el('input', { id: 'set-follow', type: 'checkbox' });
     this.follow.addEventListener('change', () => handlers.onChange({ followHands: this.follow.checked }));
     this.stiffness = el('input', { id: 'set-stiffness', type: 'range', min: '0', max: '1', step: '0.05' });
-    this.stiffness.addEventListener('input', () => {
-      percentText(this.stiffness);
-      handlers.onChange({ stiffness: Number(this.stiffness.value) });
-    });
+    this.stiffness.addEventListener('input', () => handlers.onChange({ stiffness: Number(this.stiffness.value) }));
     this.settle = el('input', { id: 'set-settle', type: 'range', min: '0', max: '1', step: '0.05', title: 'Left: the puppet swings on after each move. Right: it comes to rest at once.' });
-    this.settle.addEventListener('input', () => {
-      percentText(this.settle);
-      handlers.onChange({ settle: Number(this.settle.value) });
-    });
+    this.settle.addEventListener('input', () => handlers.onChange({ settle: Number(this.settle.value) }));
     this.sway = el('input', { id: 'set-sway', type: 'range', min: '0', max: '1', step: '0.05' });
-    this.sway.addEventListener('input', () => {
-      percentText(this.sway);
-      handlers.onChange({ sway: Number(this.sway.value) });
-    });
+    this.sway.addEventListener('input', () => handlers.onChange({ sway: Number(this.sway.value) }));
 
     const row = (label: string, forId: string, ...controls: HTMLElement[]): HTMLElement => {
       const r = el('div', { class: 'row' });
@@ -148,28 +138,32 @@ export class ControlBar {
     this.show(initial);
   }
 
-  /**
-   * Folds the bar to its play and sound buttons (`true`) or shows every control. Only a
-   * narrow or short window shows the fold (app.css); elsewhere every control is always shown.
-   */
   /** The Stats button shows whether the stats are on (button or ` key). */
   setStatsShown(shown: boolean): void {
     this.statsBtn.setAttribute('aria-pressed', shown ? 'true' : 'false');
   }
 
+  /**
+   * Folds the bar to its play and sound buttons (`true`) or shows every control. Only a
+   * narrow or short window shows the fold (app.css); elsewhere every control is always shown.
+   */
   setFolded(folded: boolean): void {
     this.root.classList.toggle('folded', folded);
     this.more.setAttribute('aria-expanded', String(!folded));
     this.more.title = folded ? 'Show all the controls' : 'Fold the controls away';
   }
 
-  /** Reflect settings (after sanitising, a share link, or a keyboard shortcut). */
+  /**
+   * Reflect settings (after sanitising, a share link, or a keyboard shortcut; every change made
+   * here comes back through App.changeSettings too, so the sliders' spoken text is set here).
+   */
   show(s: DanceSettings): void {
     this.build.value = s.build;
     this.split.value = String(s.split);
-    this.splitLabel.textContent = noteName(s.split);
+    const split = noteName(s.split);
+    this.splitLabel.textContent = split;
     // A screen reader reads the note ("E4"), not the MIDI number the slider holds.
-    this.split.setAttribute('aria-valuetext', noteName(s.split));
+    this.split.setAttribute('aria-valuetext', split);
     this.follow.checked = s.followHands;
     this.stiffness.value = String(s.stiffness);
     this.settle.value = String(s.settle);
