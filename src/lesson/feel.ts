@@ -104,7 +104,7 @@ export function feel(prev: FeelState, note: NoteTiming | null, now: number, para
       reason = null;
     } else lastStumble = now;
   }
-  const lag = Math.min(params.maxLag, Math.max(0, lateness * params.lagPerLate));
+  const lag = lagOf(lateness, params);
   return { lag, stumble, impulse: stumble * params.maxImpulse, reason, state: { lateness, at: now, lastStumble } };
 }
 
@@ -113,7 +113,11 @@ export function feel(prev: FeelState, note: NoteTiming | null, now: number, para
  * the result objects (the lesson view asks for it every frame).
  */
 export function lagAt(prev: FeelState, now: number, params: FeelParams = DEFAULT_FEEL_PARAMS): number {
-  const lateness = decayed(prev, now, params.lagHold, params.lagHalfLife);
+  return lagOf(decayed(prev, now, params.lagHold, params.lagHalfLife), params);
+}
+
+/** The lag a lateness gives: in proportion, never below 0 nor above maxLag. */
+function lagOf(lateness: number, params: FeelParams): number {
   return Math.min(params.maxLag, Math.max(0, lateness * params.lagPerLate));
 }
 
