@@ -7,6 +7,7 @@
  * (textContent only) and its default, and a piece that does not load leaves the demo dancing.
  */
 import { fromHere, startingPoint } from '../player/piece.ts';
+import type { Loop } from '../player/transport.ts';
 import { cleanName, decodeShareHash, encodeShareHash, fetchPiece, shareUrl, type LessonLayout, type LessonMode, type SharedPiece, type ShareState } from '../share/index.ts';
 import type { DanceSettings } from '../sim/settings.ts';
 import type { App } from './app.ts';
@@ -104,25 +105,31 @@ export class ShareUI {
     // From the player's position; from the top for a piece played to its end, or just begun (fromHere).
     const piece = playback.player.piece;
     const start = lesson.isOpen ? lesson.startPosition : piece !== null ? fromHere(piece.notes, playback.player.position(), playback.player.playing) : 0;
-    return this.share(shared?.piece, shared?.fallbackUrl, start, lesson.isOpen);
+    return this.share(shared?.piece, shared?.fallbackUrl, start, lesson.isOpen, { rate: playback.player.rate, loop: playback.player.loop });
   }
 
   /** A link to a take (or any MIDI bytes) as the piece, from its start. */
   async shareBytes(bytes: Uint8Array, name: string): Promise<string | null> {
-    // A take is shared as it was played: at ×1, whatever tempo the transport is set to.
-    return this.share({ kind: 'embedded', bytes, name }, undefined, 0, false, 1);
+    // A take is shared as it was played: at ×1, whatever tempo the transport is set to, unlooped.
+    return this.share({ kind: 'embedded', bytes, name }, undefined, 0, false, { rate: 1, loop: null });
   }
 
-  private async share(piece: SharedPiece | undefined, fallbackUrl: string | undefined, start: number, lessonOpen: boolean, tempo?: number): Promise<string | null> {
+  /** `transport`: the tempo and the A–B loop the link carries. */
+  private async share(
+    piece: SharedPiece | undefined,
+    fallbackUrl: string | undefined,
+    start: number,
+    lessonOpen: boolean,
+    transport: { readonly rate: number; readonly loop: Loop | null },
+  ): Promise<string | null> {
     if (this.busy) return null;
     this.busy = true;
     try {
-      const { app, playback, lesson } = this.ctx;
+      const { app, lesson } = this.ctx;
       // Only a view someone chose: the app's own framing is remade for the receiving screen.
       const camera = app.chosenCamera();
       const zoom = camera !== null ? app.cameraZoom() : null;
-      const rate = tempo ?? playback.player.rate;
-      const loop = tempo === undefined ? playback.player.loop : null;
+      const { rate, loop } = transport;
       const state: ShareState = {
         settings: app.currentSettings,
         ...(camera !== null ? { camera } : {}),
@@ -132,7 +139,7 @@ export class ShareUI {
         lesson: lessonOpen,
         ...(lessonOpen ? { mode: lesson.mode, layout: lesson.layout } : {}),
         ...(rate !== 1 ? { tempo: rate } : {}),
-        // The bars the teacher loops are what the student practises (not a take's: it has none).
+        // The bars the teacher loops are what the student practises.
         ...(loop !== null ? { loop } : {}),
       };
       const r = await encodeShareHash(state, fallbackUrl !== undefined ? { fallbackUrl } : {});
