@@ -3,7 +3,7 @@
  * types). One union each way, a string `type` on every message; unknown messages are
  * ignored; errors cross as data.
  */
-import type { PerformanceEvent } from '../midi/events.ts';
+import { DEFAULT_RELEASE_VELOCITY, noteOff, noteOn, type PerformanceEvent } from '../midi/events.ts';
 import type { BuildName } from '../physics/layout.ts';
 import type { DanceSettings } from '../sim/settings.ts';
 
@@ -73,8 +73,8 @@ const SOURCES: readonly string[] = ['midi', 'keys', 'screen', 'file'];
 
 /**
  * One event as the worker may apply it, or null. A time that is not finite would stop the
- * queue for good (NaN compares false with every step), a velocity of Infinity would poison the
- * chord weights: such events are dropped, and velocities are held to 0–1 / 0–127.
+ * queue for good (NaN compares false with every step): such events are dropped. A velocity of
+ * Infinity would poison the chord weights: velocities are held to 0–1 / 0–127.
  */
 export function readEvent(x: unknown): PerformanceEvent | null {
   if (typeof x !== 'object' || x === null) return null;
@@ -89,17 +89,14 @@ export function readEvent(x: unknown): PerformanceEvent | null {
     case 'noteOff': {
       const note = e.note;
       if (!Number.isInteger(note) || (note as number) < 0 || (note as number) > 127) return null;
-      const lo = e.kind === 'noteOn' ? 1 : 0;
-      const given = finite(e.rawVelocity) ? e.rawVelocity : finite(e.velocity) ? e.velocity * 127 : 64;
-      const raw = Math.min(127, Math.max(lo, Math.round(given)));
-      const velocity = finite(e.velocity) ? Math.min(1, Math.max(lo / 127, e.velocity)) : raw / 127;
-      if (e.kind === 'noteOn') {
-        const hand = e.hand === 'L' || e.hand === 'R' ? e.hand : undefined;
-        return hand === undefined
-          ? { kind: 'noteOn', time, note: note as number, rawVelocity: raw, velocity, channel, source: src }
-          : { kind: 'noteOn', time, note: note as number, rawVelocity: raw, velocity, channel, source: src, hand };
-      }
-      return { kind: 'noteOff', time, note: note as number, rawVelocity: raw, velocity, hasReleaseVelocity: e.hasReleaseVelocity === true, channel, source: src };
+      // The raw velocity, else the 0–1 one, else the MIDI default; built by the constructors
+      // every input uses, which hold it to 1–127 (a note-on) or 0–127 (Infinity: the loudest).
+      const raw = e.rawVelocity;
+      const v = e.velocity;
+      const given = typeof raw === 'number' && !Number.isNaN(raw) ? raw : typeof v === 'number' && !Number.isNaN(v) ? v * 127 : DEFAULT_RELEASE_VELOCITY;
+      const rounded = Number.isFinite(given) ? Math.round(given) : given;
+      if (e.kind === 'noteOn') return noteOn(time, note as number, rounded, src, channel, e.hand === 'L' || e.hand === 'R' ? e.hand : undefined);
+      return noteOff(time, note as number, src, channel, e.hasReleaseVelocity === true ? rounded : undefined);
     }
     case 'pedal':
       return typeof e.down === 'boolean' ? { kind: 'pedal', time, down: e.down, channel, source: src } : null;

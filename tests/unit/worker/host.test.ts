@@ -3,7 +3,7 @@ import { noteOff, noteOn } from '../../../src/midi/events.ts';
 import { PH_BODY_COUNT, PH_EVENT_TIME, POSE_LENGTH } from '../../../src/physics/layout.ts';
 import { DEFAULT_SETTINGS } from '../../../src/sim/settings.ts';
 import { POSE_POOL_SIZE, WorkerHost } from '../../../src/worker/host.ts';
-import type { FromWorker } from '../../../src/worker/protocol.ts';
+import { readEvent, type FromWorker } from '../../../src/worker/protocol.ts';
 
 function fakeWorld() {
   let now = 10;
@@ -162,6 +162,7 @@ describe('WorkerHost (the worker behind its typed protocol)', () => {
       expect(sim.isFinite()).toBe(true);
       return sim.mapper.facing;
     };
+    expect(readEvent({ kind: 'noteOn', time: 1, note: 60, velocity: Infinity, rawVelocity: Infinity, channel: 0, source: 'midi' }), 'read as the loudest').toEqual(noteOn(1, 60, 127, 'midi'));
     const loudest = facingAfter(127);
     expect(Math.abs(loudest), 'the chord turned the puppet').toBeGreaterThan(0.1);
     expect(facingAfter(Infinity)).toBe(loudest);
