@@ -146,10 +146,8 @@ export class Simulation {
     this.n = Math.ceil((now - t) / dt - 1e-9);
     this.originTime = t;
     this.mapper.setBeatGrid(this.beatGrid.tempos, this.gridOffset());
-    if (this.n >= 0) {
-      this.startAfresh();
-      this.resetAtAnchor = false;
-    } else this.resetAtAnchor = true;
+    if (this.n >= 0) this.startAfresh();
+    else this.resetAtAnchor = true;
   }
 
   /**
@@ -158,6 +156,7 @@ export class Simulation {
    * the dance (the piece's own notes were let go by the flush before).
    */
   private startAfresh(): void {
+    this.resetAtAnchor = false;
     this.mapper.reset(0);
     this.replayHeld();
   }
@@ -247,10 +246,7 @@ export class Simulation {
     while (this.time < t) {
       const k = this.n + 1;
       const next = k * dt; // on the mapping's clock
-      if (this.resetAtAnchor && k >= 0) {
-        this.startAfresh();
-        this.resetAtAnchor = false;
-      }
+      if (this.resetAtAnchor && k >= 0) this.startAfresh();
       while (this.queue.length > 0 && this.clockOf(this.queue.peekTime()) <= next) this.apply(this.queue.shift() as PerformanceEvent);
       const mapper = this.mapper;
       mapper.update(next);
