@@ -163,6 +163,11 @@ export class LessonView {
   private statusKey = STATUS_NONE;
   private readonly awaitedScratch: number[] = [];
   private lastReport: LessonReportNumbers | null = null;
+  /**
+   * The transport's tempo when the take was armed: its count-in was at that tempo, so the
+   * take is judged against it even if the tempo is changed before Stop.
+   */
+  private takeRate = 1;
 
   constructor(
     private readonly app: App,
@@ -316,6 +321,7 @@ export class LessonView {
    */
   startAtDownbeat(pageTime: number): void {
     if (!this.opened || this.follower === null) return;
+    this.takeRate = this.playback.player.rate;
     this.rewind();
     this.startFollower(pageTime, this.refStart);
     this.reportBox.replaceChildren();
@@ -336,7 +342,7 @@ export class LessonView {
     }
     try {
       const a = align(ref, takeNotes(take), { beatSeconds: pieceBeatSeconds(this.refPiece) });
-      const report = makeReport(a, { practiceRate: this.playback.player.rate });
+      const report = makeReport(a, { practiceRate: this.takeRate });
       const heading = el('h3', { class: 'lesson-report-heading' }, 'Your take');
       const box = el('div');
       renderReport(box, report);

@@ -295,6 +295,8 @@ export class RecordUI {
       this.button.classList.toggle('recording', active);
       if (st === 'recording') this.said.textContent = 'Recording';
       else if (!active && this.said.textContent === 'Recording') this.said.textContent = 'Recording stopped';
+      // Stopped before the take began: the last thing said was a beat of the count-in.
+      else if (!active && (this.said.textContent ?? '').startsWith('Count-in')) this.said.textContent = 'Count-in cancelled, nothing recorded';
     }
     if (stateChanged || shown !== this.shownValue) {
       if (st === 'count-in') this.said.textContent = `Count-in ${shown}`;

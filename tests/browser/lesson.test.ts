@@ -388,4 +388,54 @@ describe('the lesson view (issue 5)', () => {
     expect(await page.locator('.take-panel').isVisible()).toBe(true);
     await context.close();
   });
+
+  it('a take stopped in its count-in says so, and a take counted in at ×0.75 is judged against ×0.75 though the tempo is changed before Stop', async () => {
+    const r = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 0, lesson: true, mode: 'follow', tempo: 0.75, piece: { kind: 'embedded', bytes: piece(), name: 'Scale lesson' } });
+    if (!r.ok) throw new Error(r.message);
+    const { page, context, errors } = await openApp(h, { hash: r.hash, midi: { mode: 'grant', devices: [KBD] } });
+    await waitFor(page, () => window.__ayatsuri?.lesson().open === true && window.__ayatsuri.poses() > 10, 60_000, 'lesson view');
+    expect(await page.locator('.tp-tempo').inputValue(), 'the link’s practice tempo').toBe('0.75');
+    await connect(page);
+    const said = page.locator('.slot-lesson [role="status"].sr-only');
+
+    // Record, then Stop at once (in one task, so the count-in cannot be over before the second click, however slow the page).
+    const between = await page.evaluate(() => {
+      const b = document.querySelector<HTMLButtonElement>('.rec-button')!;
+      b.click();
+      const s = [window.__ayatsuri.recorder().state, document.querySelector('.slot-lesson [role="status"].sr-only')?.textContent];
+      b.click();
+      return s;
+    });
+    expect(between[0]).toBe('count-in');
+    expect(between[1]).toMatch(/^Count-in [1-4]$/);
+    expect(await said.textContent(), 'not a beat of the count-in').toBe('Count-in cancelled, nothing recorded');
+
+    await page.locator('.rec-button').click();
+    await waitFor(page, () => window.__ayatsuri.recorder().state === 'count-in', 5_000, 'count-in again');
+    const startTime = await page.evaluate(() => window.__ayatsuri.recorder().startTime);
+    const beat = BEAT / 0.75;
+    // Eight notes exactly at the practice tempo, stamped as a MIDI keyboard stamps them.
+    await page.evaluate(
+      ([id, t0, pitches, b]) => {
+        const list = (pitches as number[]).slice(0, 8);
+        for (let i = 0; i < list.length; i++) {
+          const t = (t0 as number) + i * (b as number);
+          const at = (s: number, bytes: number[]) => setTimeout(() => window.__fakeMidi.send(id as string, bytes, s * 1000), Math.max(0, s * 1000 - performance.now()));
+          at(t, [0x90, list[i], 90]);
+          at(t + 0.3, [0x80, list[i], 64]);
+        }
+      },
+      [KBD.id, startTime, PITCHES, beat] as const,
+    );
+    const endAt = startTime + 8 * beat;
+    await page.waitForFunction((t) => performance.now() / 1000 > t, endAt, { timeout: 30_000, polling: 100 });
+    await page.selectOption('.tp-tempo', '1'); // the teacher's tempo, after the take was played
+    await page.locator('.rec-button').click(); // Stop
+    await waitFor(page, () => window.__ayatsuri.lessonReport() !== null, 10_000, 'the report');
+    const report = (await page.evaluate(() => window.__ayatsuri.lessonReport()))!;
+    expect(report.matched, 'the eight notes played').toBe(8);
+    expect(report.text, 'judged against the tempo it was counted in at').toContain('at the practice tempo (×0.75)');
+    expect(errors).toEqual([]);
+    await context.close();
+  });
 });
