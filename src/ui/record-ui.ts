@@ -71,6 +71,11 @@ export class RecordUI {
   /** The take is safe elsewhere (downloaded or shared). */
   private saved = true;
   private warnedAt = -Infinity;
+  /**
+   * The transport's tempo before a take was played back at ×1 (the practice tempo), given
+   * back when the next take is armed; null when no take was played back since.
+   */
+  private rateBeforePlayback: number | null = null;
   private lastTick = 0;
   private shownState: RecorderState | 'none' = 'none';
   private shownValue = -1;
@@ -166,6 +171,12 @@ export class RecordUI {
       return;
     }
     this.sound.request(); // this click is the gesture the browser needs for sound
+    // Practising again after listening to a take: back to the practice tempo, unless the
+    // tempo was chosen while the take played.
+    const before = this.rateBeforePlayback;
+    this.rateBeforePlayback = null;
+    const player = this.playback.player;
+    if (before !== null && this.playback.current()?.kind === 'take' && player.rate === 1) player.setRate(before);
     const bpm = this.hooks.bpm();
     if (!this.recorder.arm(now, { countInBeats: COUNT_IN_BEATS, bpm })) return;
     this.hideTake();
@@ -241,6 +252,8 @@ export class RecordUI {
     this.sound.request();
     // A take sounds as it was played, not at the tempo the piece was practised at: ×1 before it
     // is loaded (which keeps the rate), so its first notes are not scheduled at the old one.
+    // The tempo it replaces is kept for the next take (a take played back again keeps the first).
+    if (this.playback.current()?.kind !== 'take') this.rateBeforePlayback = this.playback.player.rate;
     this.playback.player.setRate(1);
     if (this.playback.openBytes(this.bytes, this.takeName, true, { kind: 'take' })) this.playback.player.repeat = false;
   }

@@ -435,6 +435,15 @@ describe('the lesson view (issue 5)', () => {
     const report = (await page.evaluate(() => window.__ayatsuri.lessonReport()))!;
     expect(report.matched, 'the eight notes played').toBe(8);
     expect(report.text, 'judged against the tempo it was counted in at').toContain('at the practice tempo (×0.75)');
+
+    // Listening to the take plays it at ×1; practising again goes back to the practice tempo.
+    await page.selectOption('.tp-tempo', '0.75');
+    await page.locator('.take-play').click();
+    await waitFor(page, () => (document.querySelector('.tp-tempo') as HTMLSelectElement).value === '1' && window.__ayatsuri.piece()?.notes === 8, 10_000, 'the take playing at ×1');
+    await page.locator('.rec-button').click(); // the take is not saved: this only warns
+    await page.locator('.rec-button').click();
+    await waitFor(page, () => window.__ayatsuri.recorder().state === 'count-in', 5_000, 'the next take armed');
+    expect(await page.locator('.tp-tempo').inputValue(), 'the practice tempo again').toBe('0.75');
     expect(errors).toEqual([]);
     await context.close();
   });
