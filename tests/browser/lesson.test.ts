@@ -389,7 +389,7 @@ describe('the lesson view (issue 5)', () => {
     await context.close();
   });
 
-  it('a take stopped in its count-in says so, and a take counted in at ×0.75 is judged against ×0.75 though the tempo is changed before Stop', async () => {
+  it('a take stopped in its count-in says so; one counted in at ×0.75 is judged at ×0.75 whatever the tempo at Stop, and the take after listening to it is at ×0.75 again', async () => {
     const r = await encodeShareHash({ settings: { ...DEFAULT_SETTINGS }, start: 0, lesson: true, mode: 'follow', tempo: 0.75, piece: { kind: 'embedded', bytes: piece(), name: 'Scale lesson' } });
     if (!r.ok) throw new Error(r.message);
     const { page, context, errors } = await openApp(h, { hash: r.hash, midi: { mode: 'grant', devices: [KBD] } });
