@@ -141,6 +141,8 @@ const SETTING_KEYS: readonly (readonly [keyof DanceSettings, string])[] = [
   ['settle', KEY.settle],
 ];
 
+const NUMERIC_SETTINGS: ReadonlySet<keyof DanceSettings> = new Set<keyof DanceSettings>(['split', 'stiffness', 'sway', 'settle']);
+
 const SETTING_TEXT: Record<keyof DanceSettings, { readonly what: string; readonly valid: string }> = {
   build: { what: 'puppet build', valid: '“female” or “male”' },
   split: { what: 'split point', valid: `a MIDI note from ${SPLIT_MIN} to ${SPLIT_MAX}` },
@@ -349,11 +351,13 @@ async function decodeChecked(hash: string): Promise<DecodeResult> {
     );
   }
 
-  // Settings: the app's one gate does the checking; here it only gets the raw strings.
-  const raw: Record<string, string> = {};
+  // Settings: the app's one gate does the checking. A number must be written as every other
+  // number in a link is (parseNumber: plain decimal, no hex, no padding); one that is not is
+  // given to the gate as NaN, so it is replaced and said.
+  const raw: Record<string, string | number> = {};
   for (const [field, key] of SETTING_KEYS) {
     const v = params.get(key);
-    if (v !== null) raw[field] = v;
+    if (v !== null) raw[field] = NUMERIC_SETTINGS.has(field) ? (parseNumber(v) ?? NaN) : v;
   }
   const { settings, corrected } = sanitizeSettings(raw);
   for (const field of corrected as readonly (keyof DanceSettings)[]) {

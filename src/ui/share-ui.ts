@@ -198,7 +198,7 @@ export class ShareUI {
     // (A paused piece is kept, not "plays on": the words playback uses for a failed file.)
     const demoSays = before !== null && before.kind !== 'demo' ? playback.keptNote() : ' The built-in demo plays instead.';
     try {
-      for (const m of r.messages) app.messages.show('warn', m);
+      app.messages.showList('warn', 'Parts of this link could not be used:', r.messages);
       const s = r.state;
       app.changeSettings(s.settings);
       if (s.camera !== undefined) app.setCamera(s.camera, s.zoom);

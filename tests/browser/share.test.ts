@@ -280,6 +280,10 @@ describe('share links (issue 5)', () => {
   it('absurd settings are replaced by usable ones, each with a message', async () => {
     const hash = '#v=1&b=robot&sp=99999&fh=maybe&st=NaN&sw=-5&cam=1,2&t=-3&lesson=7&mode=sing&tempo=1e308';
     const { page, context, errors } = await openApp(h, { hash });
+    // All ten are on the page together, as one list (the page shows four messages at most).
+    await waitFor(page, () => document.querySelectorAll('#messages .msg li').length > 0, 30_000, 'the link’s messages');
+    const shown = await page.locator('#messages').innerText();
+    expect(await page.locator('#messages .msg li').count()).toBe(10);
     const messages = await opensSafely(page, errors);
     const s = await page.evaluate(() => window.__ayatsuri.settings());
     expect(s.build).toBe(DEFAULT_SETTINGS.build);
@@ -290,6 +294,7 @@ describe('share links (issue 5)', () => {
     expect(s.sway).toBe(0);
     for (const what of [/puppet build/, /split point/, /stiffness/, /sway/, /camera/, /lesson-view/, /lesson mode/, /tempo/]) {
       expect(messages.some((m) => what.test(m)), String(what)).toBe(true);
+      expect(shown, `${String(what)}, on the page`).toMatch(what);
     }
     expect(await page.evaluate(() => (window.__ayatsuri as unknown as { lesson(): { open: boolean } }).lesson().open)).toBe(false);
     await context.close();

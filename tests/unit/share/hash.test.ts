@@ -207,6 +207,18 @@ describe('hostile and broken links open with safe defaults and one message per b
     expectValidState(r.state);
   });
 
+  it('refuses a setting written as hex, binary, padded, too long or empty, as it refuses such a start or tempo, one message each', async () => {
+    for (const [key, v] of [['sp', '0x54'], ['sp', '0b111100'], ['sp', '%2060%20'], ['st', '0x0'], ['st', '1.' + '0'.repeat(38) + '1'], ['st', ''], ['sw', 'Infinity'], ['se', ' ']] as const) {
+      const r = await decodeShareHash(`#v=1&${key}=${v}`);
+      expect(r.messages, `${key}=${v}`).toHaveLength(1);
+      expect(r.state.settings, `${key}=${v}: the app's own value`).toEqual(DEFAULT_SETTINGS);
+    }
+    // A plain decimal is read, as the app writes it.
+    const ok = await decodeShareHash('#v=1&sp=62&st=0.35&sw=1e-1&se=.75');
+    expect(ok.messages).toEqual([]);
+    expect(ok.state.settings).toMatchObject({ split: 62, stiffness: 0.35, sway: 0.1, settle: 0.75 });
+  });
+
   it('clamps a split point beyond the keyboard to the nearest allowed note (§4.1.2)', async () => {
     const r = await decodeShareHash('#sp=120');
     expect(r.state.settings.split).toBe(SPLIT_MAX);

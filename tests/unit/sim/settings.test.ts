@@ -26,6 +26,14 @@ describe('sanitizeSettings (the one gate for every setting)', () => {
     expect(sanitizeSettings('x').settings).toEqual(DEFAULT_SETTINGS);
   });
 
+  it('does not read an empty or blank value as 0 (a stiffness of 0 would make the puppet floppy without a word)', () => {
+    const r = sanitizeSettings({ stiffness: '', sway: '  ', settle: '0.5' });
+    expect(r.settings.stiffness).toBe(DEFAULT_SETTINGS.stiffness);
+    expect(r.settings.sway).toBe(DEFAULT_SETTINGS.sway);
+    expect(r.settings.settle, 'a number written out is read').toBe(0.5);
+    expect([...r.corrected].sort()).toEqual(['stiffness', 'sway']);
+  });
+
   it('rounds the split to a whole key', () => {
     expect(sanitizeSettings({ split: 60.6 }).settings.split).toBe(61);
   });
