@@ -245,6 +245,21 @@ describe('decodeMidiBytes: flood guard', () => {
     expect(d.events.at(-1)).toMatchObject({ kind: 'noteOn', note: 60 });
   });
 
+  it('by default lets the fastest playing through and holds a machine’s flood to a few hundred notes a second', () => {
+    // A glissando down the whole keyboard in 0.15 s (about 590 notes a second) is all heard.
+    const g = decoder();
+    for (let i = 0; i < 88; i++) g.feed([0x90, 108 - i, 90, 0x80, 108 - i, 64], 1000 + i * (150 / 88));
+    expect(g.events.filter((e) => e.kind === 'noteOn')).toHaveLength(88);
+    expect(g.state.dropped).toBe(0);
+    // Ten thousand note-ons in one second (a stuck sequencer): the dance gets a bounded share.
+    const f = decoder();
+    for (let i = 0; i < 10_000; i++) f.feed([0x90, i % 128, 90, 0x80, i % 128, 64], 1000 + i / 10);
+    const ons = f.events.filter((e) => e.kind === 'noteOn').length;
+    expect(ons).toBeGreaterThanOrEqual(400);
+    expect(ons).toBeLessThanOrEqual(1000);
+    expect(f.state.dropped).toBe(10_000 - ons);
+  });
+
   it('still lets notes end and the pedal lift while flooding', () => {
     const d = decoder(2);
     d.feed([0x90, 60, 100, 0x90, 61, 100, 0xb0, 64, 127, 0x90, 62, 100], 1000);

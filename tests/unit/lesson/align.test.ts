@@ -128,6 +128,27 @@ describe('align: known injected errors are found exactly (issue 5 item 8)', () =
   });
 });
 
+describe('align: a wrong key names the note it was played for', () => {
+  it('pairs a wrong key with the nearer pitch of a rolled chord, not the one struck closer in time', () => {
+    // A rising line, then a rolled chord D4 + A5 (A5 30 ms after D4), then the line again.
+    const line = [60, 64, 67, 72, 67, 64];
+    const ref: RefNote[] = line.map((pitch, i) => ({ time: i * 0.5, end: i * 0.5 + 0.4, pitch, velocity: 80 }));
+    ref.push({ time: 3, end: 3.4, pitch: 62, velocity: 80 }, { time: 3.03, end: 3.4, pitch: 81, velocity: 80 });
+    for (let i = 0; i < line.length; i++) ref.push({ time: 3.5 + i * 0.5, end: 3.9 + i * 0.5, pitch: line[i], velocity: 80 });
+    // The student plays the line right, and in the chord only D♯4, exactly when A5 was due.
+    const perf = ref.filter((n) => n.pitch !== 62 && n.pitch !== 81).map((n) => ({ time: n.time, pitch: n.pitch, velocity: n.velocity }));
+    perf.push({ time: 3.03, pitch: 63, velocity: 80 });
+    perf.sort((a, b) => a.time - b.time);
+    const a = align(ref, perf);
+    const d4 = indexOf(a, { time: 3, pitch: 62 });
+    const a5 = indexOf(a, { time: 3.03, pitch: 81 });
+    expect(a.refStatus[d4], 'D♯4 was played for D4, a semitone away').toBe(NOTE_WRONG);
+    expect(a.perf[a.refPartner[d4]].pitch).toBe(63);
+    expect(a.refStatus[a5], 'A5 was not played').toBe(NOTE_MISSED);
+    expect(a.total).toMatchObject({ wrong: 1, missed: 1, extra: 0, matched: 2 * line.length });
+  });
+});
+
 describe('align: tempo and order (issue 5 item 8)', () => {
   it('measures a uniformly 10 % slower take as on time once tempo-normalised, and as dragging raw', () => {
     const a = align(REF, perform(REF, { scale: 1.1, offset: 1.3 }));

@@ -64,6 +64,14 @@ describe('Recorder: the count-in (issue 5 item 6)', () => {
     expect(rec.stop(6).notes[0].start).toBeCloseTo(0.25, 12);
   });
 
+  it('holds an absurd count-in to four bars, so a bad caller cannot leave the player waiting for ever', () => {
+    const rec = new Recorder();
+    rec.arm(0, { countInBeats: 1e6, bpm: 120 });
+    expect(rec.clicks().length).toBeLessThanOrEqual(16);
+    expect(rec.startTime, 'at most 16 beats at 120 bpm').toBeLessThanOrEqual(8);
+    expect(rec.state(8.01)).toBe('recording');
+  });
+
   it('refuses to arm again while counting in or recording', () => {
     const rec = new Recorder();
     expect(rec.arm(0, { countInBeats: 4, bpm: 120 })).toBe(true);
