@@ -86,7 +86,7 @@ function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string,
 
 export function createTransportUI(container: HTMLElement, player: TransportControls, options: TransportUIOptions = {}): TransportUI {
   const root = el('div', { class: 'tp', role: 'group', 'aria-label': 'Playback' });
-  const fileInput = el('input', { type: 'file', accept: '.mid,.midi,.smf,.kar,audio/midi,audio/x-midi', class: 'tp-file-input', tabindex: '-1', 'aria-hidden': 'true' });
+  const fileInput = el('input', { type: 'file', accept: '.mid,.midi,.smf,.kar,.rmi,audio/midi,audio/x-midi', class: 'tp-file-input', tabindex: '-1', 'aria-hidden': 'true' });
   const openBtn = el('button', { type: 'button', class: 'tp-open', title: 'Open a MIDI file (.mid)' }, 'Open .mid');
   const playBtn = el('button', { type: 'button', class: 'tp-play', 'aria-label': 'Play', title: 'Play / pause (space bar)' }, '▶');
   const cur = el('span', { class: 'tp-time tp-cur', 'aria-label': 'Time' }, '0:00');
@@ -175,53 +175,88 @@ export function createTransportUI(container: HTMLElement, player: TransportContr
   };
   keyTarget?.addEventListener('keydown', onKey);
 
+  // What is on the page now: update() runs 8 times a second, also while paused, and touches
+  // the DOM (and builds strings) only for what changed.
+  const controls = [playBtn, loopA, loopB, tempo, timeline];
+  let shownPiece: TransportControls['piece'] = null;
+  let shownHas: boolean | null = null;
+  let shownPlaying: boolean | null = null;
   let shownMax = -1;
+  let shownPos = -1;
+  let shownSecond = -1;
+  let shownRate = NaN;
+  let shownChoice = NaN;
+  let shownA = NaN;
+  let shownB = NaN;
+  let shownLooping: boolean | null = null;
+  const pct = (x: number, dur: number): string => `${dur > 0 ? ((100 * x) / dur).toFixed(3) : 0}%`;
   function update(): void {
-    const has = player.piece !== null;
+    const piece = player.piece;
+    // A new piece: an A waiting for its B belonged to the one before.
+    if (piece !== shownPiece) {
+      shownPiece = piece;
+      pendingA = null;
+      const text = piece?.name ?? '';
+      name.textContent = text;
+      name.title = text;
+    }
+    const has = piece !== null;
+    if (has !== shownHas) {
+      shownHas = has;
+      for (const b of controls) b.disabled = !has;
+    }
     const dur = player.duration;
-    for (const b of [playBtn, loopA, loopB, tempo, timeline]) b.disabled = !has;
     const playing = player.playing;
-    playBtn.textContent = playing ? '❚❚' : '▶';
-    // The label names what a press does; no aria-pressed as well ("Pause, pressed" says it twice).
-    playBtn.setAttribute('aria-label', playing ? 'Pause' : 'Play');
-    if (dur !== shownMax) {
+    if (playing !== shownPlaying) {
+      shownPlaying = playing;
+      playBtn.textContent = playing ? '❚❚' : '▶';
+      // The label names what a press does; no aria-pressed as well ("Pause, pressed" says it twice).
+      playBtn.setAttribute('aria-label', playing ? 'Pause' : 'Play');
+    }
+    const durChanged = dur !== shownMax;
+    if (durChanged) {
       shownMax = dur;
       timeline.max = String(dur);
       total.textContent = formatTime(dur);
     }
     if (!dragging) {
       const p = player.position();
-      timeline.value = String(p);
-      cur.textContent = formatTime(p);
-      timeline.setAttribute('aria-valuetext', `${formatTime(p)} of ${formatTime(dur)}`);
-    }
+      if (p !== shownPos) {
+        shownPos = p;
+        timeline.value = String(p);
+      }
+      const second = Math.floor(p);
+      if (second !== shownSecond || durChanged) {
+        shownSecond = second;
+        cur.textContent = formatTime(p);
+        timeline.setAttribute('aria-valuetext', `${formatTime(p)} of ${formatTime(dur)}`);
+      }
+    } else shownSecond = -1; // the drag wrote its own text
     const rate = player.rate;
-    if (Number(tempo.value) !== rate) {
+    if (rate !== shownRate || Number(tempo.value) !== shownChoice) {
+      shownRate = rate;
       // A rate not in the list (set from elsewhere) is shown as the nearest choice.
       let best = TEMPO_CHOICES[0];
       for (const r of TEMPO_CHOICES) if (Math.abs(r - rate) < Math.abs(best - rate)) best = r;
+      shownChoice = best;
       tempo.value = String(best);
     }
     const l = player.loop;
-    const pct = (x: number): string => `${dur > 0 ? ((100 * x) / dur).toFixed(3) : 0}%`;
-    if (l !== null) {
-      loopLabel.textContent = `${formatTime(l.a)}–${formatTime(l.b)}`;
-      root.classList.add('tp-looping');
-      timeline.style.setProperty('--tp-loop-a', pct(l.a));
-      timeline.style.setProperty('--tp-loop-b', pct(l.b));
-    } else {
-      loopLabel.textContent = pendingA !== null ? `${formatTime(pendingA)}–…` : '';
-      root.classList.remove('tp-looping');
-      timeline.style.setProperty('--tp-loop-a', pendingA !== null ? pct(pendingA) : '0%');
-      timeline.style.setProperty('--tp-loop-b', pendingA !== null ? pct(pendingA) : '0%');
+    const looping = l !== null;
+    const a = l !== null ? l.a : pendingA !== null ? pendingA : -1;
+    const b = l !== null ? l.b : a;
+    if (looping !== shownLooping || a !== shownA || b !== shownB || durChanged) {
+      shownLooping = looping;
+      shownA = a;
+      shownB = b;
+      root.classList.toggle('tp-looping', looping);
+      loopLabel.textContent = looping ? `${formatTime(a)}–${formatTime(b)}` : a >= 0 ? `${formatTime(a)}–…` : '';
+      timeline.style.setProperty('--tp-loop-a', a >= 0 ? pct(a, dur) : '0%');
+      timeline.style.setProperty('--tp-loop-b', a >= 0 ? pct(b, dur) : '0%');
+      loopOff.hidden = a < 0;
     }
-    loopOff.hidden = l === null && pendingA === null;
-    const text = player.piece?.name ?? '';
-    if (name.textContent !== text) {
-      name.textContent = text;
-      name.title = text;
-    }
-    pill.hidden = !player.muted;
+    const muted = player.muted;
+    if (pill.hidden === muted) pill.hidden = !muted;
   }
 
   const perSecond = options.refreshPerSecond ?? 8;

@@ -94,10 +94,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   }
 
   function openBytes(bytes: Uint8Array, name: string, autoplay: boolean, origin: PieceOrigin = {}): boolean {
-    if (bytes.length > MAX_FILE_BYTES) {
-      app.messages.show('error', `“${name}” is ${(bytes.length / 1048576).toFixed(1)} MB: too big for a piano piece (the limit is ${MAX_FILE_BYTES / 1048576} MB).${kept()}`);
-      return false;
-    }
+    if (bytes.length > MAX_FILE_BYTES) return tooBig(name, bytes.length);
     const r = parseMidi(bytes);
     if (!r.ok) {
       app.messages.show('error', `“${name}” could not be opened: ${r.error.message}${kept()}`);
@@ -120,15 +117,29 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     return true;
   }
 
+  /** The message for a file over the cap, with its size rounded up (so it never reads as the limit itself). */
+  function tooBig(name: string, size: number): false {
+    const mb = (Math.ceil(size / 104857.6) / 10).toFixed(1);
+    app.messages.show('error', `“${name}” is ${mb} MB: too big for a piano piece (the limit is ${MAX_FILE_BYTES / 1048576} MB).${kept()}`);
+    return false;
+  }
+
+  // Files are read asynchronously: the last one dropped or picked is the one that plays,
+  // even when an earlier, larger one finishes reading after it.
+  let opening = 0;
+
   async function openFile(file: File): Promise<boolean> {
-    if (file.size > MAX_FILE_BYTES) return openBytes(new Uint8Array(MAX_FILE_BYTES + 1), file.name, true);
+    const call = ++opening;
+    if (file.size > MAX_FILE_BYTES) return tooBig(file.name, file.size);
     let bytes: Uint8Array;
     try {
       bytes = new Uint8Array(await file.arrayBuffer());
     } catch (err) {
+      if (call !== opening) return false;
       app.messages.show('error', `“${file.name}” could not be read (${String(err)}).${kept()}`);
       return false;
     }
+    if (call !== opening) return false; // a newer file was dropped or picked meanwhile
     const ok = openBytes(bytes, file.name, true);
     if (ok) player.repeat = false;
     return ok;

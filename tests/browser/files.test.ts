@@ -45,8 +45,15 @@ describe('files and the demo (issue 4)', () => {
   it('plays a dropped .mid file and the puppet moves to it', async () => {
     const { page, context } = await openApp(h);
     await waitFor(page, () => window.__ayatsuri?.piece() !== null, 60_000, 'demo loaded');
+    // A loop begun on the demo (A pressed, no B yet) is the demo's, not the next piece's.
+    await page.locator('.tp-loop-a').click();
+    await waitFor(page, () => /–…$/.test(document.querySelector('.tp-loop-label')?.textContent ?? ''), 5_000, 'A set');
     await dropFile(page, scale(), 'scale.mid', 'audio/midi');
     await waitFor(page, () => window.__ayatsuri.piece()?.name === 'scale.mid' && window.__ayatsuri.playing(), 20_000, 'dropped piece playing');
+    await waitFor(page, () => document.querySelector('.tp-loop-label')?.textContent === '', 5_000, 'the half-set loop gone');
+    expect(await page.locator('.tp-loop-off').isHidden()).toBe(true);
+    // The file picker offers every kind of MIDI file the page opens, RIFF (.rmi) ones too.
+    expect(await page.locator('.tp-file-input').getAttribute('accept')).toContain('.rmi');
     expect((await page.evaluate(() => window.__ayatsuri.piece()))!.notes).toBe(36);
     expect(await motion(page, 2500)).toBeGreaterThan(0.03);
     await context.close();
@@ -79,6 +86,40 @@ describe('files and the demo (issue 4)', () => {
     const said = await page.evaluate(() => window.__ayatsuri.messages());
     expect(said.some((m) => /2 files were dropped/.test(m) && m.includes('song.mid'))).toBe(true);
     expect(said.some((m) => m.includes('holiday.png')), 'the photo was not tried').toBe(false);
+    await context.close();
+  });
+
+  it('names a too-big file’s real size, and plays the last file dropped though an earlier one takes longer to read', async () => {
+    // A slow disk, at the File API: reading a file whose name starts with "slow-" takes 1.5 s.
+    const slowReads = `(() => {
+      const read = Blob.prototype.arrayBuffer;
+      Blob.prototype.arrayBuffer = function () {
+        const r = read.call(this);
+        if (!(this instanceof File) || !this.name.startsWith('slow-')) return r;
+        return new Promise((done) => setTimeout(() => { window.__slowReadDone = true; done(r); }, 1500));
+      };
+    })();`;
+    const { page, context, errors } = await openApp(h, { initScript: slowReads });
+    await waitFor(page, () => window.__ayatsuri?.playing() === true, 60_000, 'demo playing');
+    // 20.5 MB, made in the page (not sent through the test's channel).
+    await page.evaluate(() => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([new Uint8Array(20.5 * 1048576)], 'huge.mid', { type: 'audio/midi' }));
+      for (const kind of ['dragenter', 'dragover', 'drop']) document.body.dispatchEvent(new DragEvent(kind, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await waitFor(page, () => window.__ayatsuri.messages().some((m) => m.includes('huge.mid')), 10_000, 'the too-big message');
+    const big = (await page.evaluate(() => window.__ayatsuri.messages())).find((m) => m.includes('huge.mid'))!;
+    expect(big).toContain('is 20.5 MB: too big');
+    expect(big).toContain('the limit is 16 MB');
+    expect(await page.evaluate(() => window.__ayatsuri.piece()!.name)).toMatch(/demo/i);
+
+    await dropFile(page, twoHandRun(16, 0.5), 'slow-first.mid');
+    await dropFile(page, scale(), 'second.mid');
+    await waitFor(page, () => window.__ayatsuri.piece()?.name === 'second.mid', 20_000, 'the second file playing');
+    await waitFor(page, () => (window as unknown as { __slowReadDone?: boolean }).__slowReadDone === true, 10_000, 'the first file read');
+    await page.evaluate(() => new Promise((r) => setTimeout(r, 200)));
+    expect(await page.evaluate(() => window.__ayatsuri.piece()!.name), 'the last file dropped').toBe('second.mid');
+    expect(errors).toEqual([]);
     await context.close();
   });
 
