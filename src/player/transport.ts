@@ -31,6 +31,13 @@ export const MIN_LOOP_S = 0.25;
  * played: after a stalled tab the music resumes instead of bursting out what it missed.
  */
 export const LATE_SKIP_S = 0.1;
+/**
+ * A note with at least this long still to be heard (page seconds) is struck even though its
+ * start was missed: one late after a stall, and one sounding across the position a seek,
+ * a resume or a loop's wrap starts from. A held chord or a long bass note is heard at once,
+ * not after silence until the next strike; shorter notes would only be a burst of old ones.
+ */
+export const CHASE_MIN_S = 0.5;
 /** Times closer than this are one instant (page seconds). */
 const EPS = 1e-6;
 const CHANNELS = 16;
@@ -118,6 +125,9 @@ export class Transport {
   /** Note-ons skipped because their time had passed (a stalled tab). */
   skippedLate = 0;
 
+  /** The longest note's length (piece seconds): how far back a note sounding at a position can start. */
+  private readonly longest: number;
+
   constructor(piece: Piece) {
     this.piece = piece;
     this.heap = new Int32Array(Math.max(1, piece.notes.count));
@@ -128,6 +138,9 @@ export class Transport {
       seen[pd.channel] = 1;
     }
     this.pedalChannels = k;
+    let longest = 0;
+    for (let i = 0; i < piece.notes.count; i++) longest = Math.max(longest, piece.notes.end[i] - piece.notes.start[i]);
+    this.longest = longest;
   }
 
   get playing(): boolean {
@@ -410,6 +423,18 @@ export class Transport {
       const want = state[c] === 1 ? 1 : 0;
       if (this.pedalDown[c] !== want) this.emitPedal(c, want === 1, t, pos, out);
     }
+    // Notes sounding across `pos` with CHASE_MIN_S or more still to be heard are struck at
+    // `t`, in start order, after the pedal (which catches them, as in the piece).
+    const ends = this.piece.notes.end;
+    const minLeft = CHASE_MIN_S * this.rateNow;
+    const from = lowerBound(this.cursor, (i) => starts[i] >= pos - this.longest);
+    for (let i = from; i < this.cursor; i++) {
+      if (starts[i] < pos && ends[i] - pos >= minLeft) {
+        this.holds[this.piece.notes.pitch[i]]++;
+        this.heapPush(i);
+        this.emitOn(i, t, out);
+      }
+    }
   }
 
   /** Emit everything on the path up to page `target`; `now` decides what is too late to strike. */
@@ -474,7 +499,7 @@ export class Transport {
       if (onT < until) {
         const i = this.cursor++;
         const page = s.page + (onT - s.pos) * inv;
-        if (page < now - LATE_SKIP_S) {
+        if (page < now - LATE_SKIP_S && s.page + (ends[i] - s.pos) * inv < now + CHASE_MIN_S) {
           this.skippedLate++;
           continue;
         }

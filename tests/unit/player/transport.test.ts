@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../../src/mapping/rng.ts';
-import { LATE_SKIP_S, MIN_LOOP_S, Transport } from '../../../src/player/transport.ts';
+import { CHASE_MIN_S, LATE_SKIP_S, MIN_LOOP_S, Transport } from '../../../src/player/transport.ts';
 import type { Piece } from '../../../src/player/piece.ts';
 import { checkBalanced, Heard, listNotes, makePiece, note, randomPiece } from './helpers.ts';
 
@@ -227,7 +227,7 @@ describe('Transport: pause and resume', () => {
     expect(out.events.every((e) => e.pageTime <= 1)).toBe(true);
   });
 
-  it('resumes where it paused, without striking again a note begun before, and with the pedal as the piece has it', () => {
+  it('resumes where it paused with the pedal as the piece has it, striking again at once a note that still sounds for a second', () => {
     const piece = makePiece([note(60, 0, 2), note(64, 1.5, 2), note(67, 2, 2.5)], [{ time: 0.2, channel: 0, down: true }], 3);
     const t = new Transport(piece);
     const out = new Heard();
@@ -239,7 +239,9 @@ describe('Transport: pause and resume', () => {
     const after = out.ordered().filter((e) => e.pageTime >= 10);
     expect(after[0].event.kind).toBe('pedal');
     expect(after[0].event.kind === 'pedal' && after[0].event.down).toBe(true);
+    // 60 (0–2 s) was sounding at the pause, with 1 s still to go: it is heard again at once.
     expect(out.ons().filter((e) => e.pageTime >= 10).map((e) => [e.event.kind === 'noteOn' && e.event.note, e.pageTime])).toEqual([
+      [60, 10],
       [64, 10.5],
       [67, 11],
     ]);
@@ -248,7 +250,7 @@ describe('Transport: pause and resume', () => {
 });
 
 describe('Transport: seek', () => {
-  it('jumps with an all-notes-off and plays on from there without a burst of old notes', () => {
+  it('jumps with an all-notes-off and plays on from there, striking at once only the old notes that sound on for half a second or more', () => {
     const notes = [];
     for (let i = 0; i < 20; i++) notes.push(note(48 + i, i * 0.5, i * 0.5 + 1.2));
     const piece = makePiece(notes);
@@ -257,16 +259,19 @@ describe('Transport: seek', () => {
     t.play(0, out);
     run(t, out, 0, 2);
     // The player seeks a little ahead of its clock (what is heard sooner is already on its way).
-    t.seek(6.2, 2.01, out);
+    t.seek(6.3, 2.01, out);
     run(t, out, 2.01, 9);
     const ordered = out.ordered();
     const off = ordered.findIndex((e) => e.event.kind === 'allNotesOff');
     expect(ordered[off].pageTime).toBe(2.01);
-    // Nothing struck after the seek belongs before 6.2 s; the first is the note at 6.5 s, 0.3 s later.
+    // Sounding at 6.3 s: the notes of 5.5 s (0.4 s left: not struck) and 6 s (0.9 s left: struck
+    // at the seek). Then the notes from 6.5 s on, the first 0.2 s later.
     const later = out.ons().filter((e) => e.pageTime >= 2.01);
-    expect(later[0].pieceTime).toBe(6.5);
-    expect(later[0].pageTime).toBeCloseTo(2.31, 9);
-    expect(later.map((e) => e.pieceTime)).toEqual(strikes(piece, 6.2).map((s) => s.start));
+    expect(later[0].pieceTime).toBe(6);
+    expect(later[0].pageTime).toBe(2.01);
+    expect(later[1].pieceTime).toBe(6.5);
+    expect(later[1].pageTime).toBeCloseTo(2.21, 9);
+    expect(later.slice(1).map((e) => e.pieceTime)).toEqual(strikes(piece, 6.3).map((s) => s.start));
     // Before the seek: exactly what had been heard by then.
     expect(out.ons().filter((e) => e.pageTime < 2.01).map((e) => e.pieceTime)).toEqual([0, 0.5, 1, 1.5, 2]);
     expect(checkBalanced(ordered)).toEqual([]);
@@ -286,14 +291,28 @@ describe('Transport: seek', () => {
     }
     t.pause(now, out);
     expect(checkBalanced(out.ordered())).toEqual([]);
-    // A seek never strikes a note whose start lies before the seek's target.
+    // A seek strikes a note begun before its target only when it sounds on past it by
+    // CHASE_MIN_S or more, and then at the seek itself; every such note is struck.
+    const list = listNotes(piece);
     const seeks = out.kinds('allNotesOff').map((e) => ({ at: e.pageTime, to: e.pieceTime }));
+    let chased = 0;
     for (let k = 0; k < seeks.length; k++) {
       const end = k + 1 < seeks.length ? seeks[k + 1].at : Infinity;
+      const { at, to } = seeks[k];
+      const struck = new Set<string>();
       for (const e of out.ons()) {
-        if (e.pageTime >= seeks[k].at && e.pageTime < end) expect(e.pieceTime).toBeGreaterThanOrEqual(seeks[k].to);
+        if (e.pageTime < at || e.pageTime >= end || e.pieceTime >= to || e.event.kind !== 'noteOn') continue;
+        const pitch = e.event.note;
+        const n = list.find((x) => x.start === e.pieceTime && x.pitch === pitch)!;
+        expect(n.end - to).toBeGreaterThanOrEqual(CHASE_MIN_S - 1e-9);
+        expect(e.pageTime).toBe(at);
+        struck.add(`${n.pitch}@${n.start}`);
       }
+      if (at >= now) continue; // the last seek, cut by the pause
+      for (const n of list) if (n.start < to && n.end - to >= CHASE_MIN_S + 1e-9) expect(struck.has(`${n.pitch}@${n.start}`), `${n.pitch} at ${n.start} sounding at the seek to ${to}`).toBe(true);
+      chased += struck.size;
     }
+    expect(chased, 'the test met notes to strike again').toBeGreaterThan(10);
   });
 
   it('while paused moves the position only', () => {
@@ -332,6 +351,24 @@ describe('Transport: loop', () => {
     expect(out.ons().every((e) => e.event.kind !== 'noteOn' || e.event.note !== 67)).toBe(true);
     expect(checkBalanced(out.ordered())).toEqual([]);
     expect(t.position(4.5)).toBeCloseTo(0.5 + (4.5 - 3.8), 9);
+  });
+
+  it('strikes again at each wrap a chord held across the loop’s start', () => {
+    // A chord 0–4 s; the loop is 1–3 s: each pass begins with the chord, which is closed at B.
+    const t = new Transport(makePiece([note(60, 0, 4), note(64, 0, 4), note(72, 1.5, 2)], [], 5));
+    const out = new Heard();
+    expect(t.setLoop({ a: 1, b: 3 }, 0, out)).toBe(true);
+    t.play(0, out);
+    run(t, out, 0, 7.4);
+    t.pause(7.4, out);
+    const ons = out.ons().map((e) => [e.event.kind === 'noteOn' && e.event.note, +e.pageTime.toFixed(9)]);
+    expect(ons).toEqual([
+      [60, 0], [64, 0], [72, 1.5],
+      [60, 3], [64, 3], [72, 3.5],
+      [60, 5], [64, 5], [72, 5.5],
+      [60, 7], [64, 7],
+    ]);
+    expect(checkBalanced(out.ordered())).toEqual([]);
   });
 
   it('shows the position wrapping with the loop', () => {
@@ -462,5 +499,20 @@ describe('Transport: a stalled tab', () => {
     expect(t.skippedLate).toBeGreaterThan(15);
     run(t, out, 2, 5);
     expect(out.ons().filter((e) => e.pageTime >= 2).length).toBe(20);
+  });
+
+  it('still strikes, late, a note due in the stall that has half a second or more left to sound', () => {
+    // A minute-long bass note at 1 s and a short one at 1.2 s, both due while nothing ran.
+    const t = new Transport(makePiece([note(36, 1, 61), note(72, 1.2, 1.4), note(74, 3, 3.2)], [], 62));
+    const out = new Heard();
+    t.play(0, out);
+    t.schedule(0, HORIZON, out);
+    t.schedule(1.6, HORIZON, out); // 1.6 s without a tick
+    const ons = out.ons().map((e) => [e.event.kind === 'noteOn' && e.event.note, e.pageTime]);
+    expect(ons, 'the long note, at its own time; the short one skipped').toEqual([[36, 1]]);
+    expect(t.skippedLate).toBe(1);
+    run(t, out, 1.6, 62);
+    expect(out.ons().map((e) => e.event.kind === 'noteOn' && e.event.note)).toEqual([36, 74]);
+    expect(checkBalanced(out.ordered())).toEqual([]);
   });
 });
