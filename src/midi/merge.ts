@@ -1,5 +1,6 @@
 /**
- * Several MIDI keyboards into one performance. Each device's decoder speaks for itself, but
+ * Several MIDI keyboards into one performance (and, in App, the live sources: computer keys,
+ * on-screen piano and MIDI, each one holder). Each device's decoder speaks for itself, but
  * the dance and the sound know a key by its pitch alone: when two keyboards hold F4 and one
  * lets go, F4 must still sound (and its limb stay up) until the other lets go too. So a key
  * is released when the last device holding it releases it, and the pedal is up when no
@@ -7,7 +8,7 @@
  * ends that device's notes only; it stays one allNotesOff when no other device holds any.
  * Pure and allocation-free per event beyond the events it passes on.
  */
-import { noteOff, type PerformanceEvent } from './events.ts';
+import { noteOff, type EventSource, type PerformanceEvent } from './events.ts';
 
 export type EmitEvent = (e: PerformanceEvent) => void;
 
@@ -66,7 +67,7 @@ export class InputMerge {
         d.keys[n]--;
         if (d.keys[n] > 0) return;
         this.owners[n]--;
-        if (this.owners[n] === 0) this.endKey(n, e);
+        if (this.owners[n] === 0) this.endKey(n, e, e.time, e.source);
         return;
       }
       case 'pedal': {
@@ -97,7 +98,7 @@ export class InputMerge {
           if (d.keys[n] === 0) continue;
           d.keys[n] = 0;
           this.owners[n]--;
-          if (others && this.owners[n] === 0) this.endKey(n, null, e.time);
+          if (others && this.owners[n] === 0) this.endKey(n, null, e.time, e.source);
           else if (this.owners[n] === 0) this.channels[n] = 0;
         }
         if (!others) {
@@ -114,13 +115,13 @@ export class InputMerge {
   }
 
   /** The key's last holder let go: `off` (if any) goes out, then a note-off on each other channel it sounds on. */
-  private endKey(n: number, off: PerformanceEvent | null, time = off?.time ?? 0): void {
+  private endKey(n: number, off: PerformanceEvent | null, time: number, source: EventSource): void {
     let rest = this.channels[n];
     this.channels[n] = 0;
     if (off !== null && off.kind === 'noteOff') {
       this.emit(off);
       rest &= ~(1 << off.channel);
     }
-    for (let c = 0; c < 16; c++) if ((rest & (1 << c)) !== 0) this.emit(noteOff(time, n, 'midi', c));
+    for (let c = 0; c < 16; c++) if ((rest & (1 << c)) !== 0) this.emit(noteOff(time, n, source, c));
   }
 }

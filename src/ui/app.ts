@@ -3,6 +3,7 @@
  * (worker) → Stage (three.js). Owns the animation loop, the settings and the messages.
  */
 import type { PerformanceEvent } from '../midi/events.ts';
+import { DeviceHold, InputMerge } from '../midi/merge.ts';
 import {
   PH_BODY_COUNT,
   PH_SPLIT,
@@ -70,6 +71,18 @@ export class App {
   private readonly poseCopy = new Float64Array(POSE_LENGTH);
   private readonly eventListeners: ((e: PerformanceEvent) => void)[] = [];
   private readonly beforeListeners: ((e: PerformanceEvent) => void)[] = [];
+  private readonly playedListeners: ((e: PerformanceEvent) => void)[] = [];
+  /**
+   * The live sources share one dance and one sound, which know a key by its pitch alone: a
+   * key is released when the last source holding it lets go (the computer's K and the
+   * screen's C5), the pedal is up when no source holds it (Shift does not lift the MIDI
+   * pedal), and one source's all-notes-off (a MIDI panic) ends that source's notes only.
+   * The same merge as two MIDI keyboards' (merge.ts), one holder per source.
+   */
+  private readonly liveMerge = new InputMerge((e) => this.dispatch(e));
+  private readonly fromKeys = this.liveMerge.from(new DeviceHold());
+  private readonly fromScreen = this.liveMerge.from(new DeviceHold());
+  private readonly fromMidi = this.liveMerge.from(new DeviceHold());
   private readonly chosenListeners: ((s: DanceSettings) => void)[] = [];
   private readonly splitListeners: ((note: number, tracked: boolean) => void)[] = [];
   private lastSplit = Number.NaN;
@@ -258,6 +271,15 @@ export class App {
    */
   input(e: PerformanceEvent): void {
     for (let i = 0; i < this.beforeListeners.length; i++) this.beforeListeners[i](e);
+    for (let i = 0; i < this.playedListeners.length; i++) this.playedListeners[i](e);
+    if (e.source === 'file') this.dispatch(e);
+    else if (e.source === 'keys') this.fromKeys(e);
+    else if (e.source === 'screen') this.fromScreen(e);
+    else this.fromMidi(e);
+  }
+
+  /** An event past the live merge: to the dance (lagged in a lesson) and the onInput listeners. */
+  private dispatch(e: PerformanceEvent): void {
     let sent = e;
     if (e.source !== 'file' && (this.studentLag > 0 || e.time < this.lastShifted)) {
       // Monotone: when the lag shrinks, later events wait for earlier delayed ones rather than
@@ -362,6 +384,15 @@ export class App {
 
   onInput(fn: (e: PerformanceEvent) => void): void {
     this.eventListeners.push(fn);
+  }
+
+  /**
+   * Called with every event as its source played it, before the live merge: what shows each
+   * source's own keys (the on-screen piano's lights). The dance, the sound and the recorder
+   * (onInput) get the merged events.
+   */
+  onPlayed(fn: (e: PerformanceEvent) => void): void {
+    this.playedListeners.push(fn);
   }
 
   private nudgeAt(e: PointerEvent): void {

@@ -113,10 +113,19 @@ export function attachLiveInputs(app: App, keysEl: HTMLElement, sound: Sound, st
   });
   reconnect(midi, store);
 
+  // Each source's keys as it played them (file notes light the keys when heard, not when scheduled).
+  app.onPlayed((e) => {
+    if (e.source !== 'file') piano.showEvent(e);
+  });
   app.onInput((e) => {
-    if (e.source !== 'file') piano.showEvent(e); // file notes light the keys when heard, not when scheduled
     if (e.source === 'keys' || e.source === 'screen') sound.voice?.play(e);
-    else if (e.source === 'midi') gate.handle(e);
+    else if (e.source === 'midi') {
+      gate.handle(e);
+      // Past App's merge a release ends the key (or the pedal) for every live source, so it
+      // reaches the voice even with the MIDI sound off: the MIDI keyboard letting go last of
+      // a key the computer keys struck too must not leave it ringing.
+      if (!gate.enabled && (e.kind === 'noteOff' || e.kind === 'allNotesOff' || (e.kind === 'pedal' && !e.down))) sound.voice?.play(e);
+    }
   });
   // The marker shows the split the dance uses: the setting at once when it changes, then what
   // the worker reports, which moves with the hands while Follow the hands is on (dashed).

@@ -359,17 +359,20 @@ export class Piano {
   }
 
   /**
-   * Show any PerformanceEvent: notes light while down; a note released under its
-   * source's pedal stays faintly lit until the pedal lifts; allNotesOff clears the source.
+   * Show any PerformanceEvent: notes light while down; a note released under a pedal that
+   * holds it stays faintly lit until the pedal lifts; allNotesOff clears the source. The live
+   * sources share one sound (App's merge), so any live pedal holds every live note (Shift
+   * holds a note let go on the screen); a piece's pedal holds the piece's notes.
    */
   showEvent(e: PerformanceEvent): void {
     const bit = SOURCE_BIT[e.source];
+    const group = bit === SOURCE_BIT.file ? bit : LIVE_BITS;
     switch (e.kind) {
       case 'noteOn':
         this.setSounding(e.note, true, e.source);
         return;
       case 'noteOff':
-        if ((this.pedalBits & bit) !== 0 && (this.down[e.note] & bit) !== 0) this.held[e.note] |= bit;
+        if ((this.pedalBits & group) !== 0 && (this.down[e.note] & bit) !== 0) this.held[e.note] |= bit;
         this.setSounding(e.note, false, e.source);
         return;
       case 'pedal':
@@ -378,9 +381,10 @@ export class Piano {
           return;
         }
         this.pedalBits &= ~bit;
+        if ((this.pedalBits & group) !== 0) return; // another live pedal still holds them
         for (let n = 0; n < 128; n++) {
-          if ((this.held[n] & bit) === 0) continue;
-          this.held[n] &= ~bit;
+          if ((this.held[n] & group) === 0) continue;
+          this.held[n] &= ~group;
           this.refresh(n);
         }
         return;

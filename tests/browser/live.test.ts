@@ -7,6 +7,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { openApp, startHarness, waitFor, type Harness } from './harness.ts';
 import { setSettle } from './page-helpers.ts';
+import { POSE_STRINGS_OFFSET } from '../../src/physics/layout.ts';
 
 type V3 = [number, number, number];
 interface Diag {
@@ -183,6 +184,79 @@ describe('live play moves the puppet (issue 3)', () => {
     expect(hand2 - hand0, 'strings returned after unplug').toBeLessThan(0.4 * (hand1 - hand0));
     const msgs = await page.evaluate(() => window.__ayatsuri.messages());
     expect(msgs.some((m) => /disconnected/i.test(m) && m.includes(KBD.name))).toBe(true);
+    await context.close();
+  });
+
+  it('the computer keys, the on-screen piano and a MIDI keyboard share keys and pedal: one lets go, the others still hold', async () => {
+    const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD] } });
+    await ready(page, true);
+    await connect(page, KBD.name);
+    const send = (bytes: number[]) => page.evaluate(([id, b]) => window.__fakeMidi.send(id as string, b as number[]), [KBD.id, bytes] as const);
+    // How far the mapping pulls a string above where it hangs (its top: the dance's own target, no swing).
+    const rest = (await page.evaluate(() => window.__ayatsuri.pose()))!;
+    const lift = (names: readonly number[]) =>
+      page.evaluate(([r, off, idx]) => {
+        const p = window.__ayatsuri.pose()!;
+        let m = -Infinity;
+        for (const i of idx as number[]) m = Math.max(m, p[(off as number) + i * 6 + 1] - (r as number[])[(off as number) + i * 6 + 1]);
+        return m;
+      }, [rest, POSE_STRINGS_OFFSET, names] as const);
+    const HANDS = [1, 2];
+    const FEET = [3, 4];
+    const up = async (names: readonly number[], label: string): Promise<void> => {
+      const until = Date.now() + 10_000;
+      while ((await lift(names)) < 0.05) {
+        if (Date.now() > until) throw new Error(`timed out waiting for ${label}`);
+        await page.waitForTimeout(100);
+      }
+    };
+
+    // K (C5) held, the on-screen C5 tapped: the hand stays up until K lets go.
+    await page.keyboard.down('KeyK');
+    await up(HANDS, 'K to lift a hand');
+    const c5 = page.locator('[data-note="72"]');
+    const box = (await c5.boundingBox())!;
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height * 0.9);
+    await page.mouse.down();
+    await page.waitForTimeout(300);
+    await page.mouse.up();
+    await page.waitForTimeout(1500);
+    expect(await lift(HANDS), 'K still holds C5 after the screen let it go').toBeGreaterThan(0.05);
+    expect(await c5.getAttribute('data-on'), 'and C5 is lit').not.toBeNull();
+    await page.keyboard.up('KeyK');
+    await waitFor(page, () => document.querySelector('[data-note="72"]')?.getAttribute('data-on') === null, 5_000, 'C5 dark');
+
+    // The MIDI pedal holds D2; Shift tapped on the computer keyboard does not lift it.
+    await send([0xb0, 64, 127]);
+    await send([0x90, 38, 100]);
+    await up(FEET, 'D2 to lift a foot');
+    await send([0x80, 38, 64]);
+    await page.keyboard.down('Shift');
+    await page.keyboard.up('Shift');
+    await page.waitForTimeout(1500);
+    expect(await lift(FEET), 'the MIDI pedal still holds D2').toBeGreaterThan(0.05);
+    await send([0xb0, 64, 0]);
+
+    // The computer keys hold a chord; a panic from the MIDI keyboard ends only its own notes.
+    await page.keyboard.down('KeyK');
+    await page.keyboard.down('Semicolon');
+    await up(HANDS, 'the chord to lift the hands');
+    await send([0xb0, 123, 0]);
+    await page.waitForTimeout(1500);
+    expect(await lift(HANDS), 'the computer keys still hold their chord').toBeGreaterThan(0.05);
+    await page.keyboard.up('KeyK');
+    await page.keyboard.up('Semicolon');
+
+    // A note let go on the screen while Shift holds the pedal shows as held by the pedal.
+    await page.keyboard.down('Shift');
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height * 0.9);
+    await page.mouse.down();
+    await page.mouse.up();
+    await waitFor(page, () => document.querySelector('[data-note="72"]')?.getAttribute('data-on') !== null, 5_000, 'C5 shown');
+    expect(await c5.getAttribute('data-on'), 'held by the pedal').toMatch(/pedal/);
+    await page.keyboard.up('Shift');
+    await waitFor(page, () => document.querySelector('[data-note="72"]')?.getAttribute('data-on') === null, 5_000, 'C5 dark when Shift lifts');
+    expect(errors).toEqual([]);
     await context.close();
   });
 
