@@ -36,6 +36,11 @@ export interface HandTrackerParams {
   readonly busyCost: number;
   /** Notes this close in time (s) to a hand's last note may belong to the same chord. */
   readonly chordWindow: number;
+  /**
+   * Cost per semitone across the split (§4.1.2) for a hand long idle (scaled by its idleness
+   * cubed): a hand not seen for a while is known only to be on its side of the keyboard.
+   */
+  readonly idleSplitCost: number;
 }
 
 export const DEFAULT_HAND_TRACKER_PARAMS: HandTrackerParams = {
@@ -52,6 +57,10 @@ export const DEFAULT_HAND_TRACKER_PARAMS: HandTrackerParams = {
   recentWindow: 1,
   busyCost: 6,
   chordWindow: 0.03,
+  // Not fitted: the test pieces keep both hands busy, where it costs nothing (idleness ≈ 0).
+  // It keeps a one-hand melody near the split in one hand after a pause (session 8: C4–G4
+  // went to the feet after a phrase higher up, to the hands before it).
+  idleSplitCost: 3,
 };
 
 /** How many of each hand's latest notes the tracker remembers. */
@@ -165,12 +174,15 @@ export class HandTracker {
       const span = (note > hi ? note : hi) - (note < lo ? note : lo);
       if (span > p.maxSpan) c += (span - p.maxSpan) * p.spanCost;
     }
+    // Idleness cubed: nothing for a hand resting a beat or two (w 0.05–0.25), all of the
+    // prior for one silent for half a minute or more.
+    const w3 = w * w * w;
     if (h === HAND_L) {
       if (oHi >= 0 && note > oLo) c += (note - oLo) * p.crossCost;
-      if (note >= this.splitNote) c += (note - this.splitNote + 1) * p.splitCost;
+      if (note >= this.splitNote) c += (note - this.splitNote + 1) * (p.splitCost + w3 * p.idleSplitCost);
     } else {
       if (oHi >= 0 && note < oHi) c += (oHi - note) * p.crossCost;
-      if (note < this.splitNote) c += (this.splitNote - note) * p.splitCost;
+      if (note < this.splitNote) c += (this.splitNote - note) * (p.splitCost + w3 * p.idleSplitCost);
     }
     return c;
   }
@@ -216,17 +228,26 @@ export class HandTracker {
    * on-screen piano). Notes at or above it go to the right hand.
    */
   boundary(time: number): number {
-    let lo = 0;
-    let hi = 127;
-    // Right gets likelier as the note rises; bisect for the lowest note the right hand gets.
-    if (!this.prefersRight(hi, time)) return 128;
-    if (this.prefersRight(lo, time)) return 0;
-    while (hi - lo > 1) {
-      const mid = (lo + hi) >> 1;
-      if (this.prefersRight(mid, time)) hi = mid;
-      else lo = mid;
+    // Right is likelier as the note rises, but not everywhere: a hand holding a key cannot
+    // reach two octaves away, so far notes can flip back (with C4 held in the right hand,
+    // 112 reads left). So no bisection over the whole keyboard: walk from between the two
+    // hands to the nearest change, the one the player sees.
+    let n = Math.round((this.centreNow(HAND_L, time) + this.centreNow(HAND_R, time)) / 2);
+    n = n < 0 ? 0 : n > 127 ? 127 : n;
+    if (this.prefersRight(n, time)) {
+      while (n > 0 && this.prefersRight(n - 1, time)) n--;
+      return n;
     }
-    return hi;
+    while (n < 127 && !this.prefersRight(n + 1, time)) n++;
+    return n + 1;
+  }
+
+  /** Where hand h is taken to be at `time`: its centre, relaxed toward home while idle (as in cost). */
+  private centreNow(h: number, time: number): number {
+    const home = h === HAND_L ? this.splitNote - this.p.homeOffset : this.splitNote + this.p.homeOffset;
+    const idle = time - this.lastTime[h];
+    const w = idle <= 0 ? 0 : idle / (idle + this.p.idleHalf);
+    return this.centre[h] + w * (home - this.centre[h]);
   }
 
   private record(note: number, time: number, h: number): void {

@@ -137,6 +137,47 @@ describe('§4.1.2 following the hands across the split', () => {
     expect(t.assign(62, 0.2)).toBe('R');
   });
 
+  it('gives a one-hand melody at the split to the same hand every time, also after a phrase higher up (§4.1.1)', () => {
+    // The computer keyboard's home row starts at middle C, the split: C4–G4 and G4–C5 played
+    // detached with one hand, phrases a second apart, and nothing at all in the left hand.
+    const t = new HandTracker(60);
+    let time = 0;
+    const phrase = (notes: readonly number[]): string => {
+      let hands = '';
+      for (const n of notes) {
+        hands += t.assign(n, time);
+        t.release(n);
+        time += 0.3;
+      }
+      time += 1;
+      return hands;
+    };
+    const low = [60, 62, 64, 65, 67];
+    for (let k = 0; k < 3; k++) expect(phrase(low), `C4–G4, time ${k + 1}`).toBe('RRRRR');
+    expect(phrase([67, 69, 71, 72])).toBe('RRRR');
+    for (let k = 0; k < 2; k++) expect(phrase(low), `C4–G4 after G4–C5, time ${k + 1}`).toBe('RRRRR');
+    // Legato, each key let go as the next goes down.
+    let prev = -1;
+    let hands = '';
+    for (const n of low) {
+      hands += t.assign(n, time);
+      if (prev >= 0) t.release(prev);
+      prev = n;
+      time += 0.3;
+    }
+    expect(hands, 'the same line legato').toBe('RRRRR');
+  });
+
+  it('reports the split between the hands while a key is held, not the far end of the keyboard', () => {
+    const t = new HandTracker(60);
+    expect(t.assign(60, 0)).toBe('R'); // C4 held by the right hand
+    const b = t.boundary(0.1);
+    expect(b, 'the marker stays on the keyboard').toBeLessThanOrEqual(60);
+    expect(b).toBeGreaterThan(36);
+    expect(t.prefersRight(b, 0.1)).toBe(true);
+    expect(t.prefersRight(b - 1, 0.1)).toBe(false);
+  });
+
   it('reports a tracked split that moves up when the left hand climbs', () => {
     const t = new HandTracker(60);
     expect(t.boundary(0)).toBe(60);
