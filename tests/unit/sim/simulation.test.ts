@@ -198,17 +198,19 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(pose[PH_SPLIT]).toBe(55);
     const follows = new Simulation({ settings: { ...DEFAULT_SETTINGS, followHands: true }, seed: 7 });
     let t = 0;
+    // The left hand begins at C3–G3 and climbs to D4–A4, under a right hand at D6–G6.
     for (let i = 0; i < 12; i++, t += 0.3) {
-      follows.push(noteOn(t, [62, 65, 69][i % 3], 80, 'midi'));
+      const low = i < 3 ? [48, 52, 55][i] : [62, 65, 69][i % 3];
+      follows.push(noteOn(t, low, 80, 'midi'));
       follows.push(noteOn(t + 0.1, [86, 91, 88][i % 3], 80, 'midi'));
-      follows.push(noteOff(t + 0.25, [62, 65, 69][i % 3], 'midi'));
+      follows.push(noteOff(t + 0.25, low, 'midi'));
       follows.push(noteOff(t + 0.25, [86, 91, 88][i % 3], 'midi'));
       advanceInSteps(follows, t + 0.3);
     }
     advanceInSteps(follows, t + 1.5);
     follows.writePose(pose);
     expect(pose[PH_SPLIT]).toBe(follows.mapper.trackedSplit);
-    expect(pose[PH_SPLIT], 'above the setting: the left hand played E4–A4').toBeGreaterThan(DEFAULT_SETTINGS.split + 3);
+    expect(pose[PH_SPLIT], 'above the setting: the left hand played D4–A4').toBeGreaterThan(DEFAULT_SETTINGS.split + 3);
   });
 
   it('keeps a piece\'s tempo through a build switch: the head string sways on the file\'s beat, not a live guess (§4.5)', () => {
