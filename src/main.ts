@@ -75,6 +75,7 @@ window.addEventListener('hashchange', () => fromLink(location.hash, false));
   samples: () => ({ ...sound.bank.progress, pcmBytes: sound.bank.pcmBytes, largestSampleBytes: sound.bank.largestSampleBytes, lowMemory: sound.lowMemory }),
   position: () => playback.player.position(),
   rate: () => playback.player.rate,
+  voices: () => ({ live: sound.voice?.activeVoices ?? 0, piece: playback.pieceVoice()?.activeVoices ?? 0 }),
   loop: () => playback.player.loop,
   camera: () => app.getCamera(),
   shareLink: () => share.link,

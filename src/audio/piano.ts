@@ -57,6 +57,11 @@ export class PianoVoice {
     return this.sampler !== null && this.sampler.ready;
   }
 
+  /** Voices sounding (or booked) now, both engines. */
+  get activeVoices(): number {
+    return this.synth.activeVoices + (this.sampler?.activeVoices ?? 0);
+  }
+
   /** Strike `note` at `velocity01` (0–1), heard at context time `when` (default: now, live). */
   noteOn(note: number, velocity01: number, when?: number): void {
     if (!(note >= 0 && note <= 127)) return;

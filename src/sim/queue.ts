@@ -70,6 +70,28 @@ export class EventQueue {
     return removed;
   }
 
+  /**
+   * Remove every file event later than `time`, keeping the live ones after it in their order
+   * (they were played; a piece's future is what a pause or seek takes back). Returns how
+   * many were removed.
+   */
+  dropFileAfter(time: number): number {
+    // Time-ordered: the events after `time` are a suffix; keep its live ones.
+    let first = this.count;
+    while (first > 0 && this.at(first - 1).time > time) first--;
+    let w = first;
+    for (let r = first; r < this.count; r++) {
+      const ev = this.at(r);
+      if (ev.source === 'file') continue;
+      this.items[(this.head + w) % this.capacity] = ev;
+      w++;
+    }
+    for (let r = w; r < this.count; r++) this.items[(this.head + r) % this.capacity] = undefined;
+    const removed = this.count - w;
+    this.count = w;
+    return removed;
+  }
+
   clear(): void {
     while (this.count > 0) this.shift();
   }

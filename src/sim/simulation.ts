@@ -322,13 +322,33 @@ export class Simulation {
     }
   }
 
-  /** Release every string and forget waiting events after `time` (a seek, a new piece, a panic). */
+  /**
+   * A piece's future is void after `time` (the player paused, sought, looped or loaded
+   * another): its waiting events are dropped and its strings let go, and the mapping starts
+   * afresh. What the live player holds (keys, pedal) and plays meanwhile is kept: their
+   * strings are pulled again at once (replayHeld), so pressing Space while holding a chord
+   * does not drop it.
+   */
   flush(time: number): void {
-    this.held.fill(null);
-    this.sustained.fill(0);
-    this.pedal = null;
-    this.queue.dropAfter(time);
+    for (let k = 0; k < 128; k++) {
+      const e = this.held[k];
+      if (e !== null && e.source === 'file') {
+        this.held[k] = null;
+        this.sustained[k] = 0;
+      }
+    }
+    if (this.pedal !== null && this.pedal.source === 'file') {
+      // Keys the piece's pedal was holding after the player let go of them are let go too.
+      this.pedal = null;
+      for (let k = 0; k < 128; k++) {
+        if (this.sustained[k] === 0) continue;
+        this.sustained[k] = 0;
+        this.held[k] = null;
+      }
+    }
+    this.queue.dropFileAfter(time);
     this.mapper.reset(this.n * this.solver.dt);
+    this.replayHeld();
   }
 
   nudge(body: number, point: ArrayLike<number>, impulse: ArrayLike<number>): void {

@@ -4,6 +4,7 @@
  * aligned to what is heard. A bad file is explained and the current piece plays on.
  */
 import { audioToPageTime } from '../audio/clock.ts';
+import { PianoVoice } from '../audio/piano.ts';
 import { parseMidi } from '../midi/smf/index.ts';
 import type { MidiFile } from '../midi/smf/index.ts';
 import { nothingToDance, pieceFromMidi } from '../player/piece.ts';
@@ -59,6 +60,8 @@ export interface Playback {
   onLoad(fn: (p: LoadedPiece) => void): void;
   /** What a failed open says of the piece loaded now, at the end of its message ('' when none). */
   keptNote(): string;
+  /** The voice the piece plays on (not the live one), once sound has started; for diagnostics. */
+  pieceVoice(): PianoVoice | null;
 }
 
 export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, options: PlaybackOptions = {}): Playback {
@@ -75,7 +78,14 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   });
   const ui = createTransportUI(app.bar.fileSlot, player);
   ui.onSoundRequest(() => sound.request());
-  sound.onReady((voice, ctx) => player.attachAudio({ ctx, voice, toPage: (t) => audioToPageTime(ctx, t) }));
+  // The piece plays on a voice of its own (same samples, same output): a pause, seek or loop
+  // silences what the piece scheduled (allNotesOff on its voice) and not a chord the player
+  // is holding on the computer keys, the screen or a MIDI keyboard.
+  let pieceVoice: PianoVoice | null = null;
+  sound.onReady((_live, ctx) => {
+    pieceVoice = new PianoVoice(ctx, sound.bank);
+    player.attachAudio({ ctx, voice: pieceVoice, toPage: (t) => audioToPageTime(ctx, t) });
+  });
 
   // Any live playing takes over from the piece (issue 4, item 8). Before the note goes out: the
   // pause releases every string and silences the shared voice, which must not take the
@@ -182,7 +192,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
   }
   if (options.demo ?? true) void playDemo();
 
-  return { player, ui, current: () => current, openBytes, openFile, playDemo, onLoad: (fn) => loadListeners.push(fn), keptNote: kept };
+  return { player, ui, current: () => current, openBytes, openFile, playDemo, onLoad: (fn) => loadListeners.push(fn), keptNote: kept, pieceVoice: () => pieceVoice };
 }
 
 /** A file named or typed as a Standard MIDI File (or karaoke, RMID). */

@@ -260,6 +260,35 @@ describe('live play moves the puppet (issue 3)', () => {
     await context.close();
   });
 
+  it('Space plays and pauses the piece while the computer keys hold a chord, which keeps sounding and dancing', async () => {
+    const { page, context, errors } = await openApp(h);
+    await ready(page, true);
+    type Voices = { voices(): { live: number; piece: number }; playing(): boolean };
+    const voices = () => page.evaluate(() => (window.__ayatsuri as unknown as Voices).voices());
+    const rest = (await page.evaluate(() => window.__ayatsuri.pose()))!;
+    const handLift = () =>
+      page.evaluate(([r, off]) => {
+        const p = window.__ayatsuri.pose()!;
+        const o = off as number;
+        return Math.max(p[o + 6 + 1] - (r as number[])[o + 6 + 1], p[o + 12 + 1] - (r as number[])[o + 12 + 1]);
+      }, [rest, POSE_STRINGS_OFFSET] as const);
+    await page.keyboard.down('KeyK'); // C5
+    await page.keyboard.down('Semicolon'); // E5
+    await waitFor(page, () => (window.__ayatsuri as unknown as Voices).voices().live >= 2, 10_000, 'the chord sounding');
+    await page.keyboard.press('Space');
+    await waitFor(page, () => (window.__ayatsuri as unknown as Voices).playing(), 10_000, 'the piece playing');
+    await waitFor(page, () => (window.__ayatsuri as unknown as Voices).voices().piece > 0, 10_000, 'the piece sounding');
+    await page.keyboard.press('Space');
+    await waitFor(page, () => !(window.__ayatsuri as unknown as Voices).playing(), 10_000, 'the piece paused');
+    await page.waitForTimeout(1500);
+    expect((await voices()).live, 'the chord still sounds').toBeGreaterThanOrEqual(2);
+    expect(await handLift(), 'and still holds a hand up').toBeGreaterThan(0.05);
+    await page.keyboard.up('KeyK');
+    await page.keyboard.up('Semicolon');
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('with one of two keyboards picked, says so when it is plugged back in and the other stops being heard', async () => {
     const KBD2 = { id: 'kbd-2', name: 'Second Keys 88' };
     const { page, context, errors } = await openApp(h, { midi: { mode: 'grant', devices: [KBD, KBD2] } });

@@ -45,4 +45,26 @@ describe('EventQueue (events wait for their time)', () => {
     expect(q.length).toBe(2);
     expect(q.peekTime()).toBe(1);
   });
+
+  it('drops a piece’s events after a time and keeps the live ones there, in order, across the ring’s end', () => {
+    const q = new EventQueue(8);
+    for (const t of [0, 0.5, 0.7]) q.push(noteOn(t, 50, 90, 'file'));
+    q.shift();
+    q.shift();
+    q.shift(); // the ring's head is now at slot 3, so the events below wrap past its end
+    const pushed = [
+      noteOn(1, 60, 90, 'file'),
+      noteOn(2, 61, 90, 'keys'),
+      noteOn(3, 62, 90, 'file'),
+      noteOn(4, 63, 90, 'midi'),
+      noteOn(5, 64, 90, 'file'),
+      noteOn(6, 65, 90, 'screen'),
+    ];
+    for (const e of pushed) q.push(e);
+    expect(q.dropFileAfter(1.5)).toBe(2);
+    const left = [];
+    while (q.length > 0) left.push(q.shift()!);
+    expect(left.map((e) => e.time)).toEqual([1, 2, 4, 6]);
+    expect(left.map((e) => e.source)).toEqual(['file', 'keys', 'midi', 'screen']);
+  });
 });

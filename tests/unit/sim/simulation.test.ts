@@ -20,6 +20,13 @@ function handsY(x: Simulation): number {
   return Math.max(attachY(handsPose, S_HAND_L), attachY(handsPose, S_HAND_R));
 }
 
+/** The higher hand's attachment height (m) of a puppet left hanging 1.5 s. */
+function handsYAtRest(): number {
+  const sim = new Simulation({ startTime: 0 });
+  advanceInSteps(sim, 2);
+  return handsY(sim);
+}
+
 function performance(seed: number): PerformanceEvent[] {
   let x = seed >>> 0;
   const rnd = () => ((x = (Math.imul(x, 1664525) + 1013904223) >>> 0) / 4294967296);
@@ -233,6 +240,30 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
       advanceInSteps(sim, sim.time + 0.5);
       expect(sim.mapper.debugCounts().sounding, `start ${ahead > 0 ? 'ahead' : 'past'}: the key is still down`).toBe(1);
     }
+  });
+
+  it('keeps a live chord and the live notes to come when the piece is paused or sought (flush), and drops only the piece’s', () => {
+    const sim = new Simulation({ startTime: 0 });
+    advanceInSteps(sim, 0.5);
+    const t0 = sim.time;
+    // The player holds C5 and E5; the piece has notes scheduled ahead, and a live note is queued too.
+    sim.push(noteOn(t0, 72, 100, 'keys'));
+    sim.push(noteOn(t0, 76, 100, 'keys'));
+    sim.push(noteOn(t0 + 0.05, 40, 90, 'file'));
+    sim.push(noteOn(t0 + 0.2, 43, 90, 'file'));
+    sim.push(noteOn(t0 + 0.2, 79, 90, 'screen'));
+    advanceInSteps(sim, t0 + 0.1);
+    expect(sim.mapper.debugCounts().sounding).toBe(3);
+    sim.flush(t0 + 0.1); // Space: the piece pauses
+    advanceInSteps(sim, t0 + 0.5);
+    // The two held keys and the screen's note, not the piece's 40 (let go) or 43 (dropped).
+    expect(sim.mapper.debugCounts().sounding).toBe(3);
+    expect(sim.mapper.handOf(72)).toBe('R');
+    expect(sim.mapper.handOf(79)).toBe('R');
+    expect(sim.mapper.handOf(40)).toBeNull();
+    expect(sim.mapper.handOf(43)).toBeNull();
+    advanceInSteps(sim, t0 + 1.5);
+    expect(handsY(sim), 'the hands still up').toBeGreaterThan(handsYAtRest());
   });
 
   it('switches build to 14 bodies and back, keeping time', () => {
