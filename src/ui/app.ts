@@ -141,7 +141,9 @@ export class App {
     });
 
     window.addEventListener('keydown', (e) => {
-      if (e.key === '`' && !isTyping(e.target)) this.stats.toggle();
+      // By the key's place as well as its character: where ` is a dead key (German ^, French ²)
+      // e.key reads 'Dead' or another character, and the overlay could not be opened.
+      if ((e.key === '`' || e.code === 'Backquote') && !e.repeat && !isTyping(e.target)) this.stats.toggle();
     });
     releaseFocusAfterPointerUse(document);
     requestAnimationFrame(this.frame);

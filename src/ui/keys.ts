@@ -50,9 +50,13 @@ const LABEL_BY_OFFSET: readonly string[] = KEY_LAYOUT.map((k) => k.label);
 
 /** The A key plays middle C at first. */
 export const DEFAULT_BASE_NOTE = 60;
-/** Octave bounds of the base C: C1 … C7, so the rows stay on (or just above) a piano. */
+/**
+ * Octave bounds of the base C: C1 … C6, so every key of the rows (base … base + 17) is on an
+ * 88-key piano (A0–C8): from C7 the row ran to F8, and most of it was above the piano and
+ * off the on-screen one, silent to the eye.
+ */
 export const MIN_BASE_NOTE = 24;
-export const MAX_BASE_NOTE = 96;
+export const MAX_BASE_NOTE = 84;
 /** Velocity levels for the digits 1–9 (and the C / V steps): round(127 · n / 9). */
 export const VELOCITY_LEVELS: readonly number[] = [14, 28, 42, 56, 71, 85, 99, 113, 127];
 /** Level 7 (velocity 99): a firm mezzo-forte, lively enough to make the puppet move. */

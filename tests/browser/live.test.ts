@@ -422,6 +422,10 @@ describe('live play moves the puppet (issue 3)', () => {
     expect(await page.locator('#toggle-stats').getAttribute('aria-pressed')).toBe('true');
     await page.keyboard.press('Backquote');
     expect(await page.locator('#toggle-stats').getAttribute('aria-pressed'), 'the ` key too').toBe('false');
+    // On a German keyboard the same key is a dead key (^): key 'Dead', code 'Backquote'.
+    await page.evaluate(() => window.dispatchEvent(new KeyboardEvent('keydown', { key: 'Dead', code: 'Backquote', bubbles: true })));
+    expect(await page.locator('#toggle-stats').getAttribute('aria-pressed'), 'that key where ` is a dead key').toBe('true');
+    await page.keyboard.press('Backquote');
     await page.locator('#set-stiffness').focus();
     await page.keyboard.press('ArrowRight');
     const stiff = await page.locator('#set-stiffness').inputValue();

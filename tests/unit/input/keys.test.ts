@@ -72,16 +72,18 @@ describe('ComputerKeyboard', () => {
     expect(events.map((e) => e.kind)).toEqual(['noteOn', 'noteOff']);
   });
 
-  it('shifts octaves with Z and X, within C1 and C7', () => {
-    const { kb, changes } = keyboard();
+  it('shifts octaves with Z and X, within C1 and C6, so every key of the rows is on an 88-key piano', () => {
+    const { kb, changes, events } = keyboard();
     for (let i = 0; i < 10; i++) kb.keyDown('KeyZ', 0);
     expect(kb.baseNote).toBe(MIN_BASE_NOTE);
     for (let i = 0; i < 10; i++) kb.keyDown('KeyX', 0);
     expect(kb.baseNote).toBe(MAX_BASE_NOTE);
-    expect(MIN_BASE_NOTE).toBe(24);
-    expect(MAX_BASE_NOTE).toBe(96);
-    // One change per real step: 3 down and 6 up.
-    expect(changes.map((c) => c.baseNote)).toEqual([48, 36, 24, 36, 48, 60, 72, 84, 96]);
+    // One change per real step: 3 down and 5 up.
+    expect(changes.map((c) => c.baseNote)).toEqual([48, 36, 24, 36, 48, 60, 72, 84]);
+    // The row's last key (') at the top octave is still on the piano (C8 = 108).
+    kb.keyDown('Quote', 1);
+    const top = events.at(-1)!;
+    expect(top.kind === 'noteOn' && top.note).toBe(101);
   });
 
   it('releases the note a key struck, even after the octave changed under it', () => {
