@@ -58,6 +58,10 @@ export interface SimulationOptions {
   readonly record?: boolean;
 }
 
+/** Who holds a key down (Simulation.holders). */
+const HOLD_PIECE = 1;
+const HOLD_LIVE = 2;
+
 export class Simulation {
   spec: PuppetSpec;
   solver: Solver;
@@ -77,6 +81,12 @@ export class Simulation {
   private pedal: PedalEvent | null = null;
   /** 1 where a held note's key is up and the pedal holds it. */
   private readonly sustained = new Uint8Array(128);
+  /**
+   * Per pitch, who holds the key down: HOLD_PIECE, HOLD_LIVE, or both. The mapper knows a key
+   * by its pitch, so a key struck by both the piece and the player is let go in the dance
+   * when the last of them lets go (App merges the live sources among themselves).
+   */
+  private readonly holders = new Uint8Array(128);
   /** Time stamp of the newest event applied (-1 before any). */
   lastEventTime = -1;
   /** The piece's tempo map for the beat (§4.5), kept so a new puppet's mapper gets it too. */
@@ -198,6 +208,18 @@ export class Simulation {
   }
 
   private apply(ev: PerformanceEvent): void {
+    if (ev.time > this.lastEventTime) this.lastEventTime = ev.time;
+    if (ev.kind === 'allNotesOff' && ev.source === 'file') {
+      // The piece's seek or end: its notes go, not what the player holds.
+      this.forgetPiece();
+      return;
+    }
+    if (ev.kind === 'noteOff') {
+      const k = ev.note;
+      const was = this.holders[k];
+      this.holders[k] = was & ~(ev.source === 'file' ? HOLD_PIECE : HOLD_LIVE);
+      if (this.holders[k] !== 0) return; // the other still holds the key down
+    } else if (ev.kind === 'noteOn') this.holders[ev.note] |= ev.source === 'file' ? HOLD_PIECE : HOLD_LIVE;
     this.mapper.handle(this.mapped(ev));
     // The notes sounding now, so a new puppet (a build switch) takes them over: keys held, and
     // keys let go under the pedal, as the mapper keeps them (§4: a sustained note still holds).
@@ -218,12 +240,12 @@ export class Simulation {
         }
       }
     } else if (ev.kind === 'allNotesOff') {
-      // The mapper lets go of everything, the pedal included.
+      // A live panic: the mapper lets go of everything, the pedal included.
       this.held.fill(null);
       this.sustained.fill(0);
+      this.holders.fill(0);
       this.pedal = null;
     }
-    if (ev.time > this.lastEventTime) this.lastEventTime = ev.time;
   }
 
   /**
@@ -324,21 +346,40 @@ export class Simulation {
 
   /**
    * A piece's future is void after `time` (the player paused, sought, looped or loaded
-   * another): its waiting events are dropped and its strings let go, and the mapping starts
-   * afresh. What the live player holds (keys, pedal) and plays meanwhile is kept: their
-   * strings are pulled again at once (replayHeld), so pressing Space while holding a chord
+   * another): its waiting events are dropped and its notes let go. What the live player
+   * holds (keys, pedal) and plays meanwhile is kept, so pressing Space while holding a chord
    * does not drop it.
    */
   flush(time: number): void {
-    for (let k = 0; k < 128; k++) {
+    this.queue.dropFileAfter(time);
+    this.forgetPiece();
+  }
+
+  /**
+   * The piece's notes and pedal end now. With nothing live sounding, the mapping starts
+   * afresh, as it always did (the dance after a pause or seek depends on the piece only).
+   * With the player holding keys or the pedal, the mapping is not reset, which would drop
+   * their strings to rest for a moment: the piece's keys are let go in it one by one.
+   */
+  private forgetPiece(): void {
+    let live = this.pedal !== null && this.pedal.source !== 'file';
+    for (let k = 0; k < 128 && !live; k++) {
       const e = this.held[k];
-      if (e !== null && e.source === 'file') {
-        this.held[k] = null;
-        this.sustained[k] = 0;
-      }
+      if (e !== null && e.source !== 'file') live = true;
+      else if ((this.holders[k] & HOLD_LIVE) !== 0) live = true;
     }
+    if (!live) {
+      this.held.fill(null);
+      this.sustained.fill(0);
+      this.holders.fill(0);
+      this.pedal = null;
+      this.mapper.reset(this.n * this.solver.dt);
+      return;
+    }
+    const t = this.n * this.solver.dt; // now, on the mapping's clock
     if (this.pedal !== null && this.pedal.source === 'file') {
-      // Keys the piece's pedal was holding after the player let go of them are let go too.
+      // Its pedal lifts (the mapper lets go of the keys it held), and so do they here.
+      this.mapper.handle({ ...this.pedal, time: t, down: false });
       this.pedal = null;
       for (let k = 0; k < 128; k++) {
         if (this.sustained[k] === 0) continue;
@@ -346,9 +387,15 @@ export class Simulation {
         this.held[k] = null;
       }
     }
-    this.queue.dropFileAfter(time);
-    this.mapper.reset(this.n * this.solver.dt);
-    this.replayHeld();
+    for (let k = 0; k < 128; k++) {
+      if ((this.holders[k] & HOLD_PIECE) === 0) continue;
+      this.holders[k] &= ~HOLD_PIECE;
+      if (this.holders[k] !== 0) continue; // the player holds it too
+      const e = this.held[k];
+      this.mapper.handle(noteOff(t, k, 'file', e?.channel ?? 0));
+      if (this.pedal !== null && e !== null) this.sustained[k] = 1; // the player's pedal holds it
+      else this.held[k] = null;
+    }
   }
 
   nudge(body: number, point: ArrayLike<number>, impulse: ArrayLike<number>): void {

@@ -259,8 +259,9 @@ describe('Player.giveWay: a piece gives way to live playing (issue 4 item 8)', (
 
   it('keeps the live key struck on a pitch the piece was holding', () => {
     expect(heldAfterTakeover(84, true), 'the live C6 still sounds').toBe(1);
-    // A plain pause sends the piece's releases at the cut's heard time, after the live note.
-    expect(heldAfterTakeover(84, false), 'what a pause did').toBe(0);
+    // A plain pause sends the piece's release of C6 at the cut's heard time, after the live
+    // note: the simulation does not let it end the key the player holds.
+    expect(heldAfterTakeover(84, false), 'a plain pause too').toBe(1);
     expect(heldAfterTakeover(86, true), 'another pitch, as always').toBe(1);
   });
 });

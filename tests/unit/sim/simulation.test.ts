@@ -266,6 +266,36 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(handsY(sim), 'the hands still up').toBeGreaterThan(handsYAtRest());
   });
 
+  it('keeps a live chord through a seek, its strings where they were, and a key the piece and the player share until the player lets go', () => {
+    const sim = new Simulation({ startTime: 0 });
+    const pose = new Float64Array(POSE_LENGTH);
+    const topY = (s: number): number => {
+      sim.writePose(pose);
+      return pose[POSE_STRINGS_OFFSET + s * POSE_STRING_STRIDE + 1];
+    };
+    advanceInSteps(sim, 0.5);
+    const t0 = sim.time;
+    sim.push(noteOn(t0, 72, 100, 'keys')); // K
+    sim.push(noteOn(t0, 76, 100, 'keys')); // ;
+    sim.push(noteOn(t0 + 0.1, 72, 90, 'file')); // the piece strikes C5 too
+    sim.push(noteOff(t0 + 0.4, 72, 'file'));
+    advanceInSteps(sim, t0 + 0.6);
+    expect(sim.mapper.handOf(72), 'the piece let go of C5; the player still holds it').toBe('R');
+    const before = Math.max(topY(S_HAND_L), topY(S_HAND_R));
+    // A seek: the player's cut (flush) and the piece's all-notes-off at the seek.
+    sim.flush(sim.time);
+    sim.push({ kind: 'allNotesOff', time: sim.time, source: 'file' });
+    advanceInSteps(sim, sim.time + 0.01);
+    const after = Math.max(topY(S_HAND_L), topY(S_HAND_R));
+    expect(sim.mapper.handOf(72)).toBe('R');
+    expect(sim.mapper.handOf(76)).toBe('R');
+    expect(Math.abs(after - before), 'the held strings did not drop to rest and climb again').toBeLessThan(0.01);
+    sim.push(noteOff(sim.time, 72, 'keys'));
+    sim.push(noteOff(sim.time, 76, 'keys'));
+    advanceInSteps(sim, sim.time + 0.05);
+    expect(sim.mapper.debugCounts().sounding).toBe(0);
+  });
+
   it('switches build to 14 bodies and back, keeping time', () => {
     const sim = new Simulation();
     sim.advanceTo(1);
