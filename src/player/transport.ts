@@ -17,7 +17,9 @@
  *
  * Cost: a cursor into the notes (sorted by start), a cursor into the pedal events, a
  * binary heap of the notes sounding (ordered by end); a seek or a loop wrap is a binary
- * search. Linear in the notes played.
+ * search, and a scan back over the notes begun within the longest note's length, for the
+ * ones still sounding there (a piece with one note held for minutes scans every note since).
+ * Linear in the notes played.
  */
 import { noteOff, noteOn, type PerformanceEvent } from '../midi/events.ts';
 import { handOf, NO_RELEASE, type Piece } from './piece.ts';
@@ -399,7 +401,7 @@ export class Transport {
   }
 
   /** The scheduler starts afresh at piece position `pos`, page `t`: no note struck before `pos` sounds, the pedal is as the piece has it at `pos`. */
-  private restart(pos: number, t: number, out: TransportOutput): void {
+  private restart(pos: number, t: number, out: TransportOutput, now = t): void {
     const starts = this.piece.notes.start;
     this.cursor = lowerBound(starts.length, (i) => starts[i] >= pos);
     const pedals = this.piece.pedals;
@@ -425,11 +427,18 @@ export class Transport {
     }
     // Notes sounding across `pos` with CHASE_MIN_S or more still to be heard are struck at
     // `t`, in start order, after the pedal (which catches them, as in the piece).
+    // What is heard of a note ends at the loop's end if it lies ahead. A wrap worked out
+    // late (a stalled tab, `now` well after `t`) strikes only what is still to be heard then,
+    // as emitBefore does, so a stall over many short loops is no burst.
     const ends = this.piece.notes.end;
-    const minLeft = CHASE_MIN_S * this.rateNow;
+    const l = this.loopNow;
+    const stop = l !== null && pos < l.b ? l.b : Infinity;
+    const inv = 1 / this.rateNow;
+    const late = t < now - LATE_SKIP_S;
     const from = lowerBound(this.cursor, (i) => starts[i] >= pos - this.longest);
     for (let i = from; i < this.cursor; i++) {
-      if (starts[i] < pos && ends[i] - pos >= minLeft) {
+      const heardEnd = t + ((ends[i] < stop ? ends[i] : stop) - pos) * inv;
+      if (starts[i] < pos && heardEnd - t >= CHASE_MIN_S && !(late && heardEnd < now + CHASE_MIN_S)) {
         this.holds[this.piece.notes.pitch[i]]++;
         this.heapPush(i);
         this.emitOn(i, t, out);
@@ -462,7 +471,7 @@ export class Transport {
         const a = (l as Loop).a;
         this.segs.push({ page: limitPage, pos: a, rate: s.rate, wrap: true });
         for (let c = 0; c < CHANNELS; c++) if (this.pedalDown[c] !== 0) this.emitPedal(c, false, limitPage, limit, out);
-        this.restart(a, limitPage, out);
+        this.restart(a, limitPage, out, now);
       } else {
         this.releaseAll(limitPage, limit, out);
         this.fPos = limit;

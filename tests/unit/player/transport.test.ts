@@ -501,6 +501,22 @@ describe('Transport: a stalled tab', () => {
     expect(out.ons().filter((e) => e.pageTime >= 2).length).toBe(20);
   });
 
+  it('does not burst out a chord held across a loop’s start for every wrap a stall skipped over', () => {
+    const t = new Transport(makePiece([note(60, 0, 10), note(64, 0, 10)], [], 10));
+    const out = new Heard();
+    expect(t.setLoop({ a: 1, b: 2 }, 0, out)).toBe(true);
+    t.play(0, out);
+    t.schedule(0, HORIZON, out);
+    t.schedule(6, HORIZON, out); // six seconds, five wraps, without a tick
+    const stale = out.ons().filter((e) => e.pageTime < 6 - LATE_SKIP_S);
+    expect(stale.map((e) => e.pageTime), 'only the first strike, made in time').toEqual([0, 0]);
+    run(t, out, 6, 8.5);
+    // From the wrap due now (at 6 s) on, each pass strikes the chord again.
+    expect(out.ons().filter((e) => e.pageTime >= 6 - LATE_SKIP_S).map((e) => e.pageTime)).toEqual([6, 6, 7, 7, 8, 8]);
+    t.pause(8.5, out);
+    expect(checkBalanced(out.ordered())).toEqual([]);
+  });
+
   it('still strikes, late, a note due in the stall that has half a second or more left to sound', () => {
     // A minute-long bass note at 1 s and a short one at 1.2 s, both due while nothing ran.
     const t = new Transport(makePiece([note(36, 1, 61), note(72, 1.2, 1.4), note(74, 3, 3.2)], [], 62));
