@@ -142,8 +142,10 @@ export class App {
 
     window.addEventListener('keydown', (e) => {
       // By the key's place as well as its character: where ` is a dead key (German ^, French ²)
-      // e.key reads 'Dead' or another character, and the overlay could not be opened.
-      if ((e.key === '`' || e.code === 'Backquote') && !e.repeat && !isTyping(e.target)) this.stats.toggle();
+      // e.key reads 'Dead' or another character, and the overlay could not be opened. Not the
+      // Japanese keyboard's 半角/全角 key in that place, which switches the input mode.
+      const place = e.code === 'Backquote' && (e.key.length === 1 || e.key === 'Dead');
+      if ((e.key === '`' || place) && !e.repeat && !isTyping(e.target)) this.stats.toggle();
     });
     releaseFocusAfterPointerUse(document);
     requestAnimationFrame(this.frame);

@@ -320,8 +320,9 @@ export class LessonView {
    * downbeat (page time, s), so take and piece begin together.
    */
   startAtDownbeat(pageTime: number): void {
-    if (!this.opened || this.follower === null) return;
+    // Kept whether or not the lesson is open: it may be opened before the take ends.
     this.takeRate = this.playback.player.rate;
+    if (!this.opened || this.follower === null) return;
     this.rewind();
     this.startFollower(pageTime, this.refStart);
     this.reportBox.replaceChildren();

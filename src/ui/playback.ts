@@ -66,6 +66,10 @@ export interface Playback {
 
 export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, options: PlaybackOptions = {}): Playback {
   let current: LoadedPiece | null = null;
+  // Files are read asynchronously: the last one dropped or picked (or a piece opened
+  // since, openBytes) is the one that plays, even when an earlier, larger file finishes
+  // reading after it.
+  let opening = 0;
   const loadListeners: ((p: LoadedPiece) => void)[] = [];
   const sim = app.simClient;
   const player = new Player({
@@ -103,7 +107,17 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     return player.playing ? ' The current piece plays on.' : ' The current piece is kept.';
   }
 
+  /**
+   * A piece opened from bytes (a take played back, a link's piece): a file still being read
+   * from before is then not opened over it. The demo does not count: a file dropped while
+   * the demo downloads is the user's choice over it.
+   */
   function openBytes(bytes: Uint8Array, name: string, autoplay: boolean, origin: PieceOrigin = {}): boolean {
+    if (origin.kind !== 'demo') opening++;
+    return load(bytes, name, autoplay, origin);
+  }
+
+  function load(bytes: Uint8Array, name: string, autoplay: boolean, origin: PieceOrigin = {}): boolean {
     if (bytes.length > MAX_FILE_BYTES) return tooBig(name, bytes.length);
     const r = parseMidi(bytes);
     if (!r.ok) {
@@ -134,9 +148,6 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
     return false;
   }
 
-  // Files are read asynchronously: the last one dropped or picked is the one that plays,
-  // even when an earlier, larger one finishes reading after it.
-  let opening = 0;
 
   async function openFile(file: File): Promise<boolean> {
     const call = ++opening;
@@ -150,7 +161,7 @@ export function attachPlayback(app: App, inputs: LiveInputs, sound: Sound, optio
       return false;
     }
     if (call !== opening) return false; // a newer file was dropped or picked meanwhile
-    const ok = openBytes(bytes, file.name, true);
+    const ok = load(bytes, file.name, true);
     if (ok) player.repeat = false;
     return ok;
   }

@@ -425,6 +425,9 @@ describe('live play moves the puppet (issue 3)', () => {
     // On a German keyboard the same key is a dead key (^): key 'Dead', code 'Backquote'.
     await page.evaluate(() => window.dispatchEvent(new KeyboardEvent('keydown', { key: 'Dead', code: 'Backquote', bubbles: true })));
     expect(await page.locator('#toggle-stats').getAttribute('aria-pressed'), 'that key where ` is a dead key').toBe('true');
+    // A Japanese keyboard's 半角/全角 key sits there too; it switches the input mode, not the stats.
+    await page.evaluate(() => window.dispatchEvent(new KeyboardEvent('keydown', { key: 'Zenkaku', code: 'Backquote', bubbles: true })));
+    expect(await page.locator('#toggle-stats').getAttribute('aria-pressed'), 'not the 半角/全角 key').toBe('true');
     await page.keyboard.press('Backquote');
     await page.locator('#set-stiffness').focus();
     await page.keyboard.press('ArrowRight');
