@@ -87,6 +87,9 @@ export class Simulation {
    * when the last of them lets go (App merges the live sources among themselves).
    */
   private readonly holders = new Uint8Array(128);
+  /** Page times of the piece's cuts still ahead (flush), earliest first. */
+  private readonly cuts = new Float64Array(8);
+  private cutCount = 0;
   /** Time stamp of the newest event applied (-1 before any). */
   lastEventTime = -1;
   /** The piece's tempo map for the beat (§4.5), kept so a new puppet's mapper gets it too. */
@@ -269,7 +272,16 @@ export class Simulation {
       const k = this.n + 1;
       const next = k * dt; // on the mapping's clock
       if (this.resetAtAnchor && k >= 0) this.startAfresh();
-      while (this.queue.length > 0 && this.clockOf(this.queue.peekTime()) <= next) this.apply(this.queue.shift() as PerformanceEvent);
+      for (;;) {
+        // A cut and the events up to it in time order (a cut before events at its own time:
+        // those are the new path's, struck after the piece's notes end).
+        const evT = this.queue.length > 0 ? this.queue.peekTime() : Infinity;
+        if (this.cutCount > 0 && this.clockOf(this.cuts[0]) <= next && this.cuts[0] <= evT) {
+          this.shiftCut();
+          this.forgetPiece();
+        } else if (evT !== Infinity && this.clockOf(evT) <= next) this.apply(this.queue.shift() as PerformanceEvent);
+        else break;
+      }
       const mapper = this.mapper;
       mapper.update(next);
       const src = mapper.tops;
@@ -352,7 +364,29 @@ export class Simulation {
    */
   flush(time: number): void {
     this.queue.dropFileAfter(time);
-    this.forgetPiece();
+    // The cut is heard at `time`, usually a little ahead (the output's latency): the piece's
+    // notes before it are still applied, then its notes end there, in time order with the
+    // queue. Ending them when the message came applied those notes to the fresh mapping, so
+    // the dance after a pause depended on when the message arrived.
+    if (!(time > this.time)) {
+      this.forgetPiece();
+      return;
+    }
+    if (this.cutCount === this.cuts.length) {
+      this.shiftCut();
+      this.forgetPiece();
+    }
+    let i = this.cutCount++;
+    while (i > 0 && this.cuts[i - 1] > time) {
+      this.cuts[i] = this.cuts[i - 1];
+      i--;
+    }
+    this.cuts[i] = time;
+  }
+
+  private shiftCut(): void {
+    for (let i = 1; i < this.cutCount; i++) this.cuts[i - 1] = this.cuts[i];
+    this.cutCount--;
   }
 
   /**

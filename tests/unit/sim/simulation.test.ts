@@ -296,6 +296,21 @@ describe('Simulation: events → mapping → solver on a fixed step', () => {
     expect(sim.mapper.debugCounts().sounding).toBe(0);
   });
 
+  it('ends the piece at a pause’s cut when it is heard, after the notes before it, so the mapping after it knows nothing of them', () => {
+    const sim = new Simulation({ settings: { ...DEFAULT_SETTINGS, followHands: true }, startTime: 0 });
+    advanceInSteps(sim, 0.5);
+    const t0 = sim.time;
+    // A right-hand note heard 20 ms from now, and the pause's cut heard 40 ms from now
+    // (the output's latency): the message arrives before either.
+    sim.push(noteOn(t0 + 0.02, 84, 100, 'file', 0, 'R'));
+    sim.flush(t0 + 0.04);
+    advanceInSteps(sim, t0 + 0.03);
+    expect(sim.mapper.handOf(84), 'the note before the cut is danced').toBe('R');
+    advanceInSteps(sim, t0 + 0.2);
+    expect(sim.mapper.debugCounts().sounding, 'and ends at the cut').toBe(0);
+    expect(sim.mapper.trackedSplit, 'the fresh mapping has not learnt from it').toBe(DEFAULT_SETTINGS.split);
+  });
+
   it('switches build to 14 bodies and back, keeping time', () => {
     const sim = new Simulation();
     sim.advanceTo(1);
