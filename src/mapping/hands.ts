@@ -101,8 +101,8 @@ export class HandTracker {
 
   /** Forget everything: both hands back home, no keys held. */
   reset(): void {
-    this.centre[HAND_L] = this.splitNote - this.p.homeOffset;
-    this.centre[HAND_R] = this.splitNote + this.p.homeOffset;
+    this.centre[HAND_L] = this.homeOf(HAND_L);
+    this.centre[HAND_R] = this.homeOf(HAND_R);
     this.lastNote[HAND_L] = this.centre[HAND_L];
     this.lastNote[HAND_R] = this.centre[HAND_R];
     this.lastTime[HAND_L] = -1e9;
@@ -118,10 +118,9 @@ export class HandTracker {
   /** The cost of hand h playing `note` at `time` (lower = more plausible). */
   cost(h: number, note: number, time: number): number {
     const p = this.p;
-    const home = h === HAND_L ? this.splitNote - p.homeOffset : this.splitNote + p.homeOffset;
+    const home = this.homeOf(h);
     const idle = time - this.lastTime[h];
-    // An idle hand's position is stale: relax it toward home (w = 0 just played, → 1 long idle).
-    const w = idle <= 0 ? 0 : idle / (idle + p.idleHalf);
+    const w = this.idleness(h, time);
     const centre = this.centre[h] + w * (home - this.centre[h]);
     let near = this.lastNote[h] + w * (home - this.lastNote[h]);
     let lo = 128;
@@ -242,19 +241,25 @@ export class HandTracker {
     return n + 1;
   }
 
+  /** Where hand h rests when it has not played for long: homeOffset from the split, on its side. */
+  private homeOf(h: number): number {
+    return h === HAND_L ? this.splitNote - this.p.homeOffset : this.splitNote + this.p.homeOffset;
+  }
+
+  /** An idle hand's position is stale: 0 just played, → 1 long idle (half-way after idleHalf). */
+  private idleness(h: number, time: number): number {
+    const idle = time - this.lastTime[h];
+    return idle <= 0 ? 0 : idle / (idle + this.p.idleHalf);
+  }
+
   /** Where hand h is taken to be at `time`: its centre, relaxed toward home while idle (as in cost). */
   private centreNow(h: number, time: number): number {
-    const home = h === HAND_L ? this.splitNote - this.p.homeOffset : this.splitNote + this.p.homeOffset;
-    const idle = time - this.lastTime[h];
-    const w = idle <= 0 ? 0 : idle / (idle + this.p.idleHalf);
-    return this.centre[h] + w * (home - this.centre[h]);
+    const w = this.idleness(h, time);
+    return this.centre[h] + w * (this.homeOf(h) - this.centre[h]);
   }
 
   private record(note: number, time: number, h: number): void {
-    const home = h === HAND_L ? this.splitNote - this.p.homeOffset : this.splitNote + this.p.homeOffset;
-    const idle = time - this.lastTime[h];
-    const w = idle <= 0 ? 0 : idle / (idle + this.p.idleHalf);
-    const centre = this.centre[h] + w * (home - this.centre[h]);
+    const centre = this.centreNow(h, time);
     this.centre[h] = centre + this.p.follow * (note - centre);
     this.lastNote[h] = note;
     this.lastTime[h] = time;
