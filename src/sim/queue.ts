@@ -56,20 +56,6 @@ export class EventQueue {
     return ev;
   }
 
-  /** Remove every event later than `time`; returns how many were removed. */
-  dropAfter(time: number): number {
-    let removed = 0;
-    while (this.count > 0) {
-      const idx = (this.head + this.count - 1) % this.capacity;
-      const last = this.items[idx] as PerformanceEvent;
-      if (last.time <= time) break;
-      this.items[idx] = undefined;
-      this.count--;
-      removed++;
-    }
-    return removed;
-  }
-
   /**
    * Remove every file event later than `time`, keeping the live ones after it in their order
    * (they were played; a piece's future is what a pause or seek takes back). Returns how

@@ -4,7 +4,7 @@
  * page's clock; the offline CLI (`trace`) drives it with frame times; tests drive it by
  * hand. Same events in, same poses out, in the browser and in Node.
  */
-import { noteOff, type NoteOnEvent, type PedalEvent, type PerformanceEvent } from '../midi/events.ts';
+import { noteOff, type EventSource, type NoteOnEvent, type PedalEvent, type PerformanceEvent } from '../midi/events.ts';
 import { Mapper } from '../mapping/mapper.ts';
 import type { MappingSettings } from '../mapping/mapper.ts';
 import {
@@ -61,6 +61,7 @@ export interface SimulationOptions {
 /** Who holds a key down (Simulation.holders). */
 const HOLD_PIECE = 1;
 const HOLD_LIVE = 2;
+const holdOf = (source: EventSource): number => (source === 'file' ? HOLD_PIECE : HOLD_LIVE);
 
 export class Simulation {
   spec: PuppetSpec;
@@ -218,11 +219,9 @@ export class Simulation {
       return;
     }
     if (ev.kind === 'noteOff') {
-      const k = ev.note;
-      const was = this.holders[k];
-      this.holders[k] = was & ~(ev.source === 'file' ? HOLD_PIECE : HOLD_LIVE);
-      if (this.holders[k] !== 0) return; // the other still holds the key down
-    } else if (ev.kind === 'noteOn') this.holders[ev.note] |= ev.source === 'file' ? HOLD_PIECE : HOLD_LIVE;
+      this.holders[ev.note] &= ~holdOf(ev.source);
+      if (this.holders[ev.note] !== 0) return; // the other still holds the key down
+    } else if (ev.kind === 'noteOn') this.holders[ev.note] |= holdOf(ev.source);
     this.mapper.handle(this.mapped(ev));
     // The notes sounding now, so a new puppet (a build switch) takes them over: keys held, and
     // keys let go under the pedal, as the mapper keeps them (§4: a sustained note still holds).
@@ -234,20 +233,10 @@ export class Simulation {
       else this.held[ev.note] = null;
     } else if (ev.kind === 'pedal') {
       if (ev.down) this.pedal = ev;
-      else {
-        this.pedal = null;
-        for (let k = 0; k < 128; k++) {
-          if (this.sustained[k] === 0) continue;
-          this.sustained[k] = 0;
-          this.held[k] = null;
-        }
-      }
+      else this.pedalLifted();
     } else if (ev.kind === 'allNotesOff') {
       // A live panic: the mapper lets go of everything, the pedal included.
-      this.held.fill(null);
-      this.sustained.fill(0);
-      this.holders.fill(0);
-      this.pedal = null;
+      this.nothingHeld();
     }
   }
 
@@ -384,6 +373,24 @@ export class Simulation {
     this.cuts[i] = time;
   }
 
+  /** The pedal came up: the keys it alone was holding are silent now. */
+  private pedalLifted(): void {
+    this.pedal = null;
+    for (let k = 0; k < 128; k++) {
+      if (this.sustained[k] === 0) continue;
+      this.sustained[k] = 0;
+      this.held[k] = null;
+    }
+  }
+
+  /** Nothing sounds any more: no key held, none sustained, no pedal. */
+  private nothingHeld(): void {
+    this.held.fill(null);
+    this.sustained.fill(0);
+    this.holders.fill(0);
+    this.pedal = null;
+  }
+
   private shiftCut(): void {
     for (let i = 1; i < this.cutCount; i++) this.cuts[i - 1] = this.cuts[i];
     this.cutCount--;
@@ -402,24 +409,16 @@ export class Simulation {
       if (e !== null && e.source !== 'file') live = true;
       else if ((this.holders[k] & HOLD_LIVE) !== 0) live = true;
     }
+    const t = this.n * this.solver.dt; // now, on the mapping's clock
     if (!live) {
-      this.held.fill(null);
-      this.sustained.fill(0);
-      this.holders.fill(0);
-      this.pedal = null;
-      this.mapper.reset(this.n * this.solver.dt);
+      this.nothingHeld();
+      this.mapper.reset(t);
       return;
     }
-    const t = this.n * this.solver.dt; // now, on the mapping's clock
     if (this.pedal !== null && this.pedal.source === 'file') {
       // Its pedal lifts (the mapper lets go of the keys it held), and so do they here.
       this.mapper.handle({ ...this.pedal, time: t, down: false });
-      this.pedal = null;
-      for (let k = 0; k < 128; k++) {
-        if (this.sustained[k] === 0) continue;
-        this.sustained[k] = 0;
-        this.held[k] = null;
-      }
+      this.pedalLifted();
     }
     for (let k = 0; k < 128; k++) {
       if ((this.holders[k] & HOLD_PIECE) === 0) continue;

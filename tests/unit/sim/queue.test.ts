@@ -41,7 +41,7 @@ describe('EventQueue (events wait for their time)', () => {
   it('drops only events later than a seek time', () => {
     const q = new EventQueue(8);
     for (const t of [1, 2, 3, 4]) q.push(noteOn(t, 60, 90, 'file'));
-    expect(q.dropAfter(2.5)).toBe(2);
+    expect(q.dropFileAfter(2.5)).toBe(2);
     expect(q.length).toBe(2);
     expect(q.peekTime()).toBe(1);
   });
