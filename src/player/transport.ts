@@ -434,11 +434,10 @@ export class Transport {
     const l = this.loopNow;
     const stop = l !== null && pos < l.b ? l.b : Infinity;
     const inv = 1 / this.rateNow;
-    const late = t < now - LATE_SKIP_S;
     const from = lowerBound(this.cursor, (i) => starts[i] >= pos - this.longest);
     for (let i = from; i < this.cursor; i++) {
       const heardEnd = t + ((ends[i] < stop ? ends[i] : stop) - pos) * inv;
-      if (starts[i] < pos && heardEnd - t >= CHASE_MIN_S && !(late && heardEnd < now + CHASE_MIN_S)) {
+      if (starts[i] < pos && heardEnd - t >= CHASE_MIN_S && !tooLate(t, heardEnd, now)) {
         this.holds[this.piece.notes.pitch[i]]++;
         this.heapPush(i);
         this.emitOn(i, t, out);
@@ -508,7 +507,7 @@ export class Transport {
       if (onT < until) {
         const i = this.cursor++;
         const page = s.page + (onT - s.pos) * inv;
-        if (page < now - LATE_SKIP_S && s.page + (ends[i] - s.pos) * inv < now + CHASE_MIN_S) {
+        if (tooLate(page, s.page + (ends[i] - s.pos) * inv, now)) {
           this.skippedLate++;
           continue;
         }
@@ -633,6 +632,14 @@ function clamp(v: number, lo: number, hi: number): number {
 }
 
 /** First index in [0, n) where `pred` holds (pred is false then true). */
+/**
+ * A note heard from page time `start` to `end`, its turn come at `now`: skipped when its start
+ * is more than LATE_SKIP_S past and less than CHASE_MIN_S of it is still to be heard.
+ */
+function tooLate(start: number, end: number, now: number): boolean {
+  return start < now - LATE_SKIP_S && end < now + CHASE_MIN_S;
+}
+
 function lowerBound(n: number, pred: (i: number) => boolean): number {
   let lo = 0;
   let hi = n;

@@ -329,15 +329,19 @@ describe('Transport: seek', () => {
 describe('Transport: loop', () => {
   const notes = [note(60, 0, 0.4), note(62, 0.5, 0.9), note(64, 1, 1.8), note(65, 1.5, 1.9), note(67, 2, 2.4)];
 
-  it('repeats the section, closing a note that crosses the loop end at the end', () => {
-    const piece = makePiece(notes);
+  /** `piece` played from 0 with the loop [a, b) set, paused at `until`: [pitch, page time] of each strike. */
+  function playLooped(piece: Piece, a: number, b: number, until: number): { t: Transport; out: Heard; ons: (number | false)[][] } {
     const t = new Transport(piece);
     const out = new Heard();
-    expect(t.setLoop({ a: 0.5, b: 1.6 }, 0, out)).toBe(true);
+    expect(t.setLoop({ a, b }, 0, out)).toBe(true);
     t.play(0, out);
-    run(t, out, 0, 4.5);
-    t.pause(4.5, out);
-    const ons = out.ons().map((e) => [e.event.kind === 'noteOn' && e.event.note, +e.pageTime.toFixed(9)]);
+    run(t, out, 0, until);
+    t.pause(until, out);
+    return { t, out, ons: out.ons().map((e) => [e.event.kind === 'noteOn' && e.event.note, +e.pageTime.toFixed(9)]) };
+  }
+
+  it('repeats the section, closing a note that crosses the loop end at the end', () => {
+    const { t, out, ons } = playLooped(makePiece(notes), 0.5, 1.6, 4.5);
     // Pass length 1.1 s; first pass from 0, then every 1.1 s from 1.6.
     expect(ons).toEqual([
       [60, 0], [62, 0.5], [64, 1], [65, 1.5],
@@ -355,13 +359,7 @@ describe('Transport: loop', () => {
 
   it('strikes again at each wrap a chord held across the loop’s start', () => {
     // A chord 0–4 s; the loop is 1–3 s: each pass begins with the chord, which is closed at B.
-    const t = new Transport(makePiece([note(60, 0, 4), note(64, 0, 4), note(72, 1.5, 2)], [], 5));
-    const out = new Heard();
-    expect(t.setLoop({ a: 1, b: 3 }, 0, out)).toBe(true);
-    t.play(0, out);
-    run(t, out, 0, 7.4);
-    t.pause(7.4, out);
-    const ons = out.ons().map((e) => [e.event.kind === 'noteOn' && e.event.note, +e.pageTime.toFixed(9)]);
+    const { out, ons } = playLooped(makePiece([note(60, 0, 4), note(64, 0, 4), note(72, 1.5, 2)], [], 5), 1, 3, 7.4);
     expect(ons).toEqual([
       [60, 0], [64, 0], [72, 1.5],
       [60, 3], [64, 3], [72, 3.5],
